@@ -164,3 +164,26 @@ TEST_CASE("h5md: a crash keeps the frames written so far", "[h5md]") {
   register_builtin_components(r);
   CHECK(r.outputs.find("h5md"));
 }
+
+TEST_CASE("h5md: without shear, 100 frames over the run instead of one per step", "[h5md]") {
+  // A strain interval is never reached when the flow does not shear (the lattice validation
+  // flows): the interval falls back to the kernel's sampling rule, end_time / 100.
+  const auto dir = aggtest::temp_dir("h5md-no-shear");
+  aggtest::GapSpring spring(0.5e-9);
+  Scene scene = aggtest::make_scene(spring);
+  scene.out_dir = dir;
+  scene.dt = 1e-9;
+  scene.end_time = 1e-4;  // 1e5 steps
+  scene.physics.shear_rate = 0.0;
+  ParticleState st;
+  st.add_sphere(Eigen::Vector3d::Zero(), 1e-6, 1000.0);
+  ParamDecl decl;
+  outputs::H5md::declare(decl);
+  outputs::H5md out(aggtest::make_params(decl, {{"file", std::string("still.h5")}}), scene);
+  out.open(scene, st, nlohmann::json::object());
+  CHECK(out.interval() == 1000);
+  scene.physics.shear_rate = 100.0;  // with shear the strain rule holds: 0.1 / (100 1/s * 1e-9 s)
+  outputs::H5md sheared(aggtest::make_params(decl, {{"file", std::string("sheared.h5")}}), scene);
+  sheared.open(scene, st, nlohmann::json::object());
+  CHECK(sheared.interval() == 1000000);
+}

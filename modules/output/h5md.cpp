@@ -48,7 +48,8 @@ void string_attr(h5::hid obj, const std::string& name, const std::string& value)
 void H5md::declare(ParamDecl& d) {
   d.string("file", "trajectory.h5", "file name, relative to the run's output directory");
   d.real("interval_strain", 0.1, "1",
-         "strain between frames (interval in steps = round(interval_strain / (shear_rate dt)), at least 1)")
+         "strain between frames (interval in steps = round(interval_strain / (shear_rate dt)), at least 1; "
+         "without shear, where strain does not advance: 100 frames over the run, as the samples)")
       .positive();
   d.real("bond_gap_m", observables::Morphology::kDefaultBondGap, "m",
          "surface gap below which a pair is written as a bond (/connectivity/aggregate/bonds)")
@@ -58,7 +59,7 @@ void H5md::declare(ParamDecl& d) {
 
 H5md::H5md(const Params& p, const Scene& s)
     : file_(p.str("file")), author_(p.str("author")), interval_strain_(p.real("interval_strain")), bond_gap_(p.real("bond_gap_m")) {
-  interval_ = steps_for(s.dt, s.physics.shear_rate);
+  interval_ = steps_for(s.dt, s.physics.shear_rate, s.end_time);
 }
 
 H5md::~H5md() {
@@ -68,9 +69,12 @@ H5md::~H5md() {
   }
 }
 
-long long H5md::steps_for(double dt, double shear_rate) const {
-  if (!(dt > 0.0) || !(shear_rate > 0.0)) return 1;
-  const double steps = std::round(interval_strain_ / (shear_rate * dt));
+long long H5md::steps_for(double dt, double shear_rate, double end_time) const {
+  if (!(dt > 0.0)) return 1;
+  // Without shear a strain interval is never reached; a frame every step (the old fallback) made a
+  // shear-free validation run spend 85 % of its time writing empty frames. Same rule as the
+  // kernel's sampling instead (Simulation::setup: end_time / 100).
+  const double steps = shear_rate > 0.0 ? std::round(interval_strain_ / (shear_rate * dt)) : std::round(end_time / 100.0 / dt);
   if (!(steps >= 1.0)) return 1;
   return steps > 9e18 ? static_cast<long long>(9e18) : static_cast<long long>(steps);
 }
@@ -97,7 +101,7 @@ void H5md::Series::append(long long st, double t, const std::int64_t* v, std::si
 }
 
 void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& resolved_config) {
-  interval_ = steps_for(s.dt, s.physics.shear_rate);
+  interval_ = steps_for(s.dt, s.physics.shear_rate, s.end_time);
   std::filesystem::path p(file_);
   if (p.is_relative() && !s.out_dir.empty()) p = s.out_dir / p;
   filename_ = p.string();
@@ -160,7 +164,12 @@ void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& r
   par.attr("interval_steps", static_cast<std::int64_t>(interval_));
   par.attr("interval_strain", interval_strain_);
   f.flush();
-  if (s.log) s.log->info("h5md: writing {} every {} steps (strain {})", filename_, interval_, interval_strain_);
+  if (s.log) {
+    if (s.physics.shear_rate > 0.0)
+      s.log->info("h5md: writing {} every {} steps (strain {})", filename_, interval_, interval_strain_);
+    else
+      s.log->info("h5md: writing {} every {} steps (no shear: 100 frames over the run)", filename_, interval_);
+  }
 }
 
 void H5md::write(const ParticleState& s, const Clock& c, const PairView& /*pairs*/) {
