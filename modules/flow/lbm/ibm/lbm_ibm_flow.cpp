@@ -188,19 +188,52 @@ inline void for_each_stencil_node(const M& m, const Grid& g, bool periodic_z, F&
 }
 }  // namespace
 
-void LbmIbmFlow::interpolate_moments(Marker& m) const {
+void LbmIbmFlow::gather_node_moments() {
   const LatticeSolver& sol = lbm_->solver();
-  double rho = 0, wsum = 0;
-  Eigen::Vector3d j = Eigen::Vector3d::Zero();
-  for_each_stencil_node(m, sol.grid(), sol.spec().boundary.kind == Boundary::Periodic, [&](std::size_t cell, double w) {
+  const Grid& g = sol.grid();
+  const bool periodic_z = sol.spec().boundary.kind == Boundary::Periodic;
+  if (node_stamp_.size() != g.cells()) {
+    node_stamp_.assign(g.cells(), 0);
+    node_slot_.assign(g.cells(), 0);
+    node_epoch_ = 0;
+  }
+  if (++node_epoch_ == 0) {  // wrapped after 2^32 lattice steps: clear the stamps once
+    std::fill(node_stamp_.begin(), node_stamp_.end(), 0u);
+    node_epoch_ = 1;
+  }
+  // 1. the distinct cells under all stencils, in first-visit order (serial: cheap, 27 per marker)
+  node_cells_.clear();
+  for (const auto& m : markers_)
+    for_each_stencil_node(m, g, periodic_z, [&](std::size_t cell, double) {
+      if (node_stamp_[cell] == node_epoch_) return;
+      node_stamp_[cell] = node_epoch_;
+      node_slot_[cell] = static_cast<std::uint32_t>(node_cells_.size());
+      node_cells_.push_back(cell);
+    });
+  // 2. their moments, each once
+  node_moments_.resize(node_cells_.size());
+  const long long nc = static_cast<long long>(node_cells_.size());
+#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
+  for (long long k = 0; k < nc; ++k) {
+    const std::size_t cell = node_cells_[k];
     // bare momentum j = rho u - F/2 (node() adds half of the force the cell holds now: the force
     // field of the previous step, which couple() clears only after the interpolation)
     double r;
     std::array<double, 3> uc;
     sol.node(cell, r, uc);
     const auto fc = sol.cell_force(cell);
-    rho += w * r;
-    j += w * Eigen::Vector3d(r * uc[0] - 0.5 * fc[0], r * uc[1] - 0.5 * fc[1], r * uc[2] - 0.5 * fc[2]);
+    node_moments_[k] = {r, r * uc[0] - 0.5 * fc[0], r * uc[1] - 0.5 * fc[1], r * uc[2] - 0.5 * fc[2]};
+  }
+}
+
+void LbmIbmFlow::interpolate_moments(Marker& m) const {
+  const LatticeSolver& sol = lbm_->solver();
+  double rho = 0, wsum = 0;
+  Eigen::Vector3d j = Eigen::Vector3d::Zero();
+  for_each_stencil_node(m, sol.grid(), sol.spec().boundary.kind == Boundary::Periodic, [&](std::size_t cell, double w) {
+    const auto& q = node_moments_[node_slot_[cell]];  // gathered by gather_node_moments() this step
+    rho += w * q[0];
+    j += w * Eigen::Vector3d(q[1], q[2], q[3]);
     wsum += w;
   });
   m.rho = wsum > 0 ? rho / wsum : 1.0;
@@ -250,6 +283,11 @@ void LbmIbmFlow::couple(const ParticleState& s, const ForceAccumulator& acc) {
     m.sx = roma_stencil(pos.x());
     m.sy = roma_stencil(pos.y());
     m.sz = roma_stencil(pos.z());
+  }
+  gather_node_moments();
+#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
+  for (long long k = 0; k < nm; ++k) {
+    Marker& m = markers_[k];
     interpolate_moments(m);
     m.j += half_ext;  // the uniform body force's half step acts on the velocity of this collision
   }

@@ -21,7 +21,9 @@
 #include "modules/flow/lbm/ibm/roma_kernel.hpp"
 #include "modules/flow/lbm/lbm_flow.hpp"
 
+#include <array>
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -75,6 +77,7 @@ class LbmIbmFlow final : public FlowModel {
     Eigen::Vector3d j, u, force;  ///< interpolated momentum, marker velocity, marker force (lattice)
   };
   void couple(const ParticleState& s, const ForceAccumulator& acc);
+  void gather_node_moments();
   void interpolate_moments(Marker& m) const;
   Eigen::Vector3d interpolate_field(const Marker& m, const double* F) const;
   void spread(const Marker& m, const Eigen::Vector3d& f, double* F) const;
@@ -88,6 +91,15 @@ class LbmIbmFlow final : public FlowModel {
   std::unique_ptr<PerturbationWriter> pert_;
   std::vector<MarkerShell> shells_;
   std::vector<Marker> markers_;
+  // Moments (rho, bare momentum j) of the nodes under the markers' stencils, computed once per
+  // lattice step: neighbouring markers share most of their 27 nodes (about 15 stencils per node at
+  // the default spacing), and recomputing a node's moments from its 19 populations for each was
+  // a quarter of a coupled run (docs/benchmarks-ibm.md, profile).
+  std::vector<std::uint32_t> node_slot_;     ///< per cell: index into node_moments_ (valid if stamped)
+  std::vector<std::uint32_t> node_stamp_;    ///< per cell: the lattice step the slot belongs to
+  std::vector<std::size_t> node_cells_;      ///< the cells gathered this step
+  std::vector<std::array<double, 4>> node_moments_;  ///< rho, jx, jy, jz of node_cells_
+  std::uint32_t node_epoch_ = 0;
   std::vector<HeldForce> held_;
   std::vector<Eigen::Vector3d> owed_p_, owed_l_;
   bool have_held_ = false, fixed_ = false, correct_ = true;
