@@ -6,7 +6,11 @@
 //
 // Bound: B_copy / (2 * 19 * sizeof(T)), B_copy the best STREAM-like copy rate (a[i] = b[i], counted
 // as 2 * 8 bytes per element, the STREAM convention) with the same thread count, and 2 * 19 values
-// read and written per cell update. The production kernel (two lattices, push, fused
+// read and written per cell update. The compiler turns that copy into memcpy, which streams its
+// stores past the cache (non-temporal) for large arrays; the sweep's ordinary stores first read each
+// line they write (write-allocate), which costs a third more traffic. So a second bound is printed,
+// from STREAM's Scale kernel (a[i] = q b[i], ordinary stores, same 16-byte convention): the
+// bandwidth a kernel with ordinary stores can reach. The production kernel (two lattices, push, fused
 // collide-and-stream) is timed with moving walls; an AA-pattern kernel (one lattice, in place; periodic
 // box, double) is timed next to it to choose the streaming scheme by measurement.
 #include "modules/flow/lbm/solver.hpp"
@@ -38,8 +42,11 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-/// Best copy bandwidth (bytes/s, STREAM convention: 16 bytes per double element) with `threads`.
-double copy_bandwidth(int threads, std::size_t n) {
+/// Best copy (or, with `scale`, STREAM Scale: ordinary stores) bandwidth, bytes/s in the STREAM
+/// convention (16 bytes per double element), with `threads`.
+double copy_bandwidth(int threads, std::size_t n, bool scale = false) {
+  volatile double q_runtime = 3.0;  // a factor the compiler cannot fold: keeps Scale a real loop
+  const double q = q_runtime;
   AlignedArray<double> a(n), b(n);
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long long i = 0; i < static_cast<long long>(n); ++i) a[i] = 1.0, b[i] = 0.0;
@@ -48,8 +55,13 @@ double copy_bandwidth(int threads, std::size_t n) {
     auto t0 = Clock::now();
     double* __restrict pa = a.data();
     double* __restrict pb = b.data();
+    if (scale) {
 #pragma omp parallel for num_threads(threads) schedule(static)
-    for (long long i = 0; i < static_cast<long long>(n); ++i) pb[i] = pa[i];
+      for (long long i = 0; i < static_cast<long long>(n); ++i) pb[i] = q * pa[i];
+    } else {
+#pragma omp parallel for num_threads(threads) schedule(static)
+      for (long long i = 0; i < static_cast<long long>(n); ++i) pb[i] = pa[i];
+    }
     best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   return 16.0 * static_cast<double>(n) / best;
@@ -239,13 +251,15 @@ int main(int argc, char** argv) {
   nlohmann::json out = nlohmann::json::array();
   fmt::print("D3Q19 {} sweep; bound = copy bandwidth / (2 * 19 * sizeof(T)); OpenMP max threads {}\n", collision,
              omp_get_max_threads());
-  std::vector<double> bw;
+  std::vector<double> bw, bw_scale;
   for (auto& t : threads) {
     bw.push_back(copy_bandwidth(std::stoi(t), std::size_t(1) << 26));  // 2 x 512 MiB
-    fmt::print("copy bandwidth, {} thread(s): {:.2f} GB/s\n", t, bw.back() * 1e-9);
+    bw_scale.push_back(copy_bandwidth(std::stoi(t), std::size_t(1) << 26, true));
+    fmt::print("copy bandwidth, {} thread(s): {:.2f} GB/s; Scale (ordinary stores): {:.2f} GB/s\n", t, bw.back() * 1e-9,
+               bw_scale.back() * 1e-9);
   }
-  fmt::print("\n{:>5} {:>7} {:>9} {:>10} {:>10} {:>10} {:>8} {:>10} {:>6}\n", "size", "threads", "precision", "scheme",
-             "MLUPS", "bound", "% bound", "GB/s eff", "cpu%");
+  fmt::print("\n{:>5} {:>7} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>10} {:>6}\n", "size", "threads", "precision",
+             "scheme", "MLUPS", "bound", "% bound", "% Scale", "GB/s eff", "cpu%");
   fmt::print("(cpu%: CPU time / (wall time x threads) of the timed steps; below 100 % other processes shared the cores)\n");
   for (auto& s : sizes) {
     const int n = std::stoi(s);
@@ -271,10 +285,13 @@ int main(int argc, char** argv) {
         }
         const double bytes = 2.0 * kQ * (p == "double" ? 8 : 4);
         const double bound = bw[ti] / bytes * 1e-6;
-        fmt::print("{:>5} {:>7} {:>9} {:>10} {:>10.1f} {:>10.1f} {:>7.0f}% {:>10.2f} {:>5.0f}%\n", n, th, p, "two-lat", mlups,
-                   bound, 100 * mlups / bound, mlups * bytes * 1e-3, 100 * g_cpu_share);
+        const double bound_scale = bw_scale[ti] / bytes * 1e-6;
+        fmt::print("{:>5} {:>7} {:>9} {:>10} {:>10.1f} {:>10.1f} {:>7.0f}% {:>7.0f}% {:>10.2f} {:>5.0f}%\n", n, th, p,
+                   "two-lat", mlups, bound, 100 * mlups / bound, 100 * mlups / bound_scale, mlups * bytes * 1e-3,
+                   100 * g_cpu_share);
         out.push_back({{"size", n}, {"threads", th}, {"precision", p}, {"scheme", "two_lattice"}, {"mlups", mlups},
-                       {"bound_mlups", bound}, {"copy_GB_s", bw[ti] * 1e-9}, {"steps", steps}, {"cpu_share", g_cpu_share}});
+                       {"bound_mlups", bound}, {"bound_scale_mlups", bound_scale}, {"copy_GB_s", bw[ti] * 1e-9},
+                       {"scale_GB_s", bw_scale[ti] * 1e-9}, {"steps", steps}, {"cpu_share", g_cpu_share}});
         if (aa && p == "double") {
           Relaxation r = sp.relax;
           double m;
@@ -288,8 +305,8 @@ int main(int argc, char** argv) {
             AaLattice<EggelsSomers<double>> lat(sp.grid, EggelsSomers<double>(r), th);
             m = time_steps([&] { lat.step(); }, static_cast<long long>(sp.grid.cells()), min_time, steps, th);
           }
-          fmt::print("{:>5} {:>7} {:>9} {:>10} {:>10.1f} {:>10.1f} {:>7.0f}% {:>10.2f} {:>5.0f}%\n", n, th, p, "AA", m, bound,
-                     100 * m / bound, m * bytes * 1e-3, 100 * g_cpu_share);
+          fmt::print("{:>5} {:>7} {:>9} {:>10} {:>10.1f} {:>10.1f} {:>7.0f}% {:>7.0f}% {:>10.2f} {:>5.0f}%\n", n, th, p,
+                     "AA", m, bound, 100 * m / bound, 100 * m / bound_scale, m * bytes * 1e-3, 100 * g_cpu_share);
           out.push_back({{"size", n}, {"threads", th}, {"precision", p}, {"scheme", "aa"}, {"mlups", m},
                          {"bound_mlups", bound}, {"copy_GB_s", bw[ti] * 1e-9}, {"steps", steps}, {"cpu_share", g_cpu_share}});
         }
