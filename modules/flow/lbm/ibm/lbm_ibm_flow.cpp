@@ -202,6 +202,7 @@ void LbmIbmFlow::gather_node_moments() {
     node_epoch_ = 1;
   }
   // 1. the distinct cells under all stencils, in first-visit order (serial: cheap, 27 per marker)
+  prev_cells_.swap(node_cells_);
   node_cells_.clear();
   for (const auto& m : markers_)
     for_each_stencil_node(m, g, periodic_z, [&](std::size_t cell, double) {
@@ -291,7 +292,15 @@ void LbmIbmFlow::couple(const ParticleState& s, const ForceAccumulator& acc) {
     interpolate_moments(m);
     m.j += half_ext;  // the uniform body force's half step acts on the velocity of this collision
   }
-  std::fill(F, F + 3 * ncell, 0.0);  // the IBM's own field: rebuilt every lattice step
+  // The IBM's own field, rebuilt every lattice step. Only spread() writes it, and only under the
+  // stencils, so after a full clear once only last step's stencil cells need zeroing (a full
+  // clear of 3 doubles per node was a third of the IBM's cost in the study's box).
+  if (!field_cleared_) {
+    std::fill(F, F + 3 * ncell, 0.0);
+    field_cleared_ = true;
+  } else {
+    for (const std::size_t c : prev_cells_) F[c] = F[ncell + c] = F[2 * ncell + c] = 0.0;
+  }
   // The reaction -sum F_M is linear in the particle's velocity (u_M = v + omega x r_M):
   //   F(v, omega) = beta v + G,  T(v, omega) = beta_rot omega + G_rot   (isotropic parts; docs/ibm.md).
   // Predict the particle's mean velocity over the coming DEM sub-steps from that linear form and the

@@ -98,6 +98,8 @@ class LbmIbmFlow final : public FlowModel {
   std::vector<std::uint32_t> node_slot_;     ///< per cell: index into node_moments_ (valid if stamped)
   std::vector<std::uint32_t> node_stamp_;    ///< per cell: the lattice step the slot belongs to
   std::vector<std::size_t> node_cells_;      ///< the cells gathered this step
+  std::vector<std::size_t> prev_cells_;      ///< last step's: the only cells of the force field not 0
+  bool field_cleared_ = false;               ///< the force field has been zeroed in full once
   std::vector<std::array<double, 4>> node_moments_;  ///< rho, jx, jy, jz of node_cells_
   std::uint32_t node_epoch_ = 0;
   std::vector<HeldForce> held_;
