@@ -7,7 +7,7 @@
 #   build/aggflow compare configs/compare-coupling.yaml --out out/compare-coupling
 #
 # The same two runs by hand:
-#   build/aggflow run configs/reference.yaml --set run.duration_strain=0.05 --set run.sample_interval_strain=0.0025 --set run.dt_s=1e-9 --out out/cc/free_draining
+#   build/aggflow run configs/reference.yaml --set run.duration_strain=0.05 --set run.sample_interval_strain=0.0025 --set run.dt_s=1e-9 --set integrator.position_update=study --out out/cc/free_draining
 #   build/aggflow run configs/lbm-ibm-aggregate-reduced.yaml --out out/cc/lbm_ibm
 # (the result of this comparison: docs/ibm.md, "Free draining against the resolved flow").
 description: free draining against LBM + IBM, reference aggregate 1, strain 0.05 (reduced lattice)
@@ -16,7 +16,8 @@ jobs: 2
 set:
   run.duration_strain: 0.05
   run.sample_interval_strain: 0.0025
-  run.dt_s: 1.0e-9             # both variants at the DEM step of the documented run (reference.yaml now uses 2e-9)
+  run.dt_s: 1.0e-9             # both variants at the DEM step and update of the documented run
+  integrator.position_update: study   # (reference.yaml ships euler at 3e-9 s)
 variants:
   - {name: free_draining, set: {flow.type: free_draining}}
   - name: lbm_ibm

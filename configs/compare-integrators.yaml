@@ -12,6 +12,7 @@ base: reference.yaml
 jobs: 3
 set:
   run.duration_strain: 0.25
+  run.dt_s: 1.0e-9             # the study's step (reference.yaml ships euler at 3e-9 s)
   outputs: []
 variants:
   - {name: study, set: {integrator.position_update: study}}

@@ -1,7 +1,9 @@
 # The study's full grid (physics.md §6): every combination of the table's three force columns,
 # (Ff/p)max x (Fn)max x (Ft)max, each in {1e-9, 1e-10, 1e-11} N (27 combinations, F*n and F*t from
 # 0.01 to 100), times the 10 reference aggregates: 270 cases of configs/reference.yaml (free
-# draining, the study's step dt = 1e-9 s). Each run covers one revolution of the flow (strain 4 pi)
+# draining, the reference's euler update at dt = 3e-9 s, inside its bound for every combination;
+# add run.dt_s: 1.0e-9 and integrator.position_update: study under set for the study's own step).
+# Each run covers one revolution of the flow (strain 4 pi)
 # and a little more, so that <Df> over the last revolution is defined for the survivors; a case
 # stops at breakage (the breakage time and Df before breakage are what the study reports then).
 #

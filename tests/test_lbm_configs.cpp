@@ -3,13 +3,20 @@
 #include "aggflow/config.hpp"
 #include "aggflow/simulation.hpp"
 
+#include "shell.hpp"
+
 #include <catch2/catch.hpp>
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
 #include <string>
 
 #include <unistd.h>
@@ -64,4 +71,51 @@ TEST_CASE("lbm: benchmark configs run and report mlups", "[.long][lbm]") {
     CHECK(j["lbm"]["units"]["tau"].get<double>() == Approx(0.575));
     if (std::getenv("AGGFLOW_TEST_VERBOSE")) std::printf("%s: mlups %.2f\n", f, j["mlups"].get<double>());
   }
+}
+
+TEST_CASE("tools/lbm_work_precision.py: errors per operator and IBM retraction, read back from its tables",
+          "[lbm][ibm][tools]") {
+  // The work-precision tool of docs/benchmarks-work-precision.md on its smallest grids: its CSVs
+  // carry each run's own validation error, and the orderings the page draws conclusions from hold.
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("aggflow_test_lbm_wp_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string cmd = "/usr/bin/python3 " + std::string(AGGFLOW_SOURCE_DIR) + "/tools/lbm_work_precision.py --aggflow " +
+                          AGGFLOW_CLI + " --ops bgk,trt --precisions double --tg-sizes 16 --pois-sizes 8 --resolutions 2 " +
+                          "--spacings 0.8 --retractions 0.36,0 --out " + out.string() + " --figures " + out.string();
+  auto r = aggflow::test::sh(cmd);
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  std::map<std::string, double> err;  // "case/operator" (lattice) or "drag/retraction" (coupled)
+  for (const char* f : {"lattice.csv", "coupled.csv"}) {
+    std::ifstream in(out / f);
+    auto split = [](std::string line) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();  // csv.DictWriter's default CRLF
+      std::vector<std::string> c;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+      return c;
+    };
+    std::string line;
+    std::getline(in, line);
+    const auto head = split(line);
+    auto col = [&](const std::vector<std::string>& c, const std::string& name) {
+      const auto it = std::find(head.begin(), head.end(), name);
+      REQUIRE(it != head.end());
+      return c.at(static_cast<std::size_t>(it - head.begin()));
+    };
+    while (std::getline(in, line)) {
+      const auto c = split(line);
+      INFO(line);
+      CHECK(col(c, "status") == "completed");
+      const std::string key = std::string(f) == "lattice.csv" ? col(c, "case") + "/" + col(c, "op") : "drag/" + col(c, "retraction");
+      err[key] = std::abs(std::stod(col(c, "error")));
+    }
+  }
+  REQUIRE(err.size() == 6);
+  CHECK(err["poiseuille/trt"] < 1e-12);                   // TRT with Lambda = 3/16: half-way walls exact
+  CHECK(err["poiseuille/bgk"] > 1e-3);                    // BGK: the tau-dependent wall slip
+  CHECK(err["taylor_green/trt"] < 0.2 * err["taylor_green/bgk"]);
+  CHECK(err["drag/0.36"] < 0.02);                         // the calibrated retraction
+  CHECK(err["drag/0.0"] > 0.3);                           // without it the sphere is too large
 }

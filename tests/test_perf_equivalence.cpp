@@ -197,7 +197,8 @@ namespace {
 
 std::unique_ptr<Simulation> reference_sim() {
   LoadOptions opt;
-  opt.overrides = {"run.duration_strain=0.001", "run.dt_s=1e-9"};  // the step the trajectory was recorded with
+  // the step and position update the trajectory was recorded with
+  opt.overrides = {"run.duration_strain=0.001", "run.dt_s=1e-9", "integrator.position_update=study"};
   RunConfig cfg = load_config(std::string(AGGFLOW_SOURCE_DIR) + "/configs/reference.yaml", opt, test::test_registries());
   auto sim = std::make_unique<Simulation>(cfg, test::test_registries(), test::scratch_dir("perf-trajectory"),
                                           test::quiet_logger());

@@ -38,7 +38,8 @@ timecmd=()
 [ -x /usr/bin/time ] && timecmd=(/usr/bin/time -f "%U %S" -o "$out/dem.time")
 dem_status=ok
 OMP_NUM_THREADS=1 "${timecmd[@]}" "$agg" run "$root/configs/reference.yaml" --quiet --out "$out/dem" \
-  --set 'outputs=[]' --set run.threads=1 --set run.duration_strain=$strain >"$out/dem.log" 2>&1 || dem_status=failed
+  --set 'outputs=[]' --set run.threads=1 --set run.duration_strain=$strain \
+  --set run.dt_s=1e-9 --set integrator.position_update=study >"$out/dem.log" 2>&1 || dem_status=failed
 t1=$(date +%s.%N)
 lbm_status=ok
 "$lbm" --sizes 32 --threads 1 --precision double --min-time 0.5 --json "$out/lbm.json" >"$out/lbm.log" 2>&1 || lbm_status=failed

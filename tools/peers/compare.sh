@@ -53,7 +53,9 @@ cpu_of() {  # run "$@", print "cpu_s wall_s" of the child
 run_aggflow() {  # variant steps
   local variant=$1 steps=$2 dur sets
   dur=$($PY -c "print($steps*1e-9)")
-  sets=(--set run.duration_s=$dur --set run.duration_strain=null --set 'outputs=[]' --set run.threads=1)
+  # the step and update LAMMPS runs with (the study's dt = 1e-9 s, eq. 8), whatever reference.yaml ships
+  sets=(--set run.duration_s=$dur --set run.duration_strain=null --set 'outputs=[]' --set run.threads=1
+        --set run.dt_s=1e-9 --set integrator.position_update=study)
   if [ "$variant" = aggflow-normal ]; then
     sets+=(--set 'interactions=[{type: van_der_waals},{type: born_repulsion}]')
   fi
