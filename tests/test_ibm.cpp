@@ -19,8 +19,8 @@ struct DragRun {
 };
 
 DragRun drag_run(double R, int nx, int ny, int nz, const std::vector<Eigen::Vector3d>& centres_dx, double retraction,
-                 int steps, double K_guess) {
-  const double tau = 1.0, g = 1e-6;
+                 int steps, double K_guess, double tau = 1.0) {
+  const double g = 1e-6;
   std::vector<std::pair<std::string, ParamValue>> set = {
       {"nx", (long long)nx}, {"ny", (long long)ny}, {"nz", (long long)nz}, {"resolution", R}, {"tau", tau},
       {"boundary", std::string("periodic")}, {"initial", std::string("rest")},
@@ -157,6 +157,30 @@ TEST_CASE("ibm: particle Reynolds number above the bound is refused naming it", 
     FAIL("not refused");
   } catch (const NumericalError& e) {
     CHECK_THAT(e.what(), Catch::Contains("particle_reynolds_max"));
+  }
+}
+
+TEST_CASE("ibm: the default retraction follows tau; the drag stays within 2 % away from tau = 1", "[ibm]") {
+  // The interface's offset was measured at tau = 0.65, 0.8, 1, 1.5 (docs/ibm.md); tau = 0.7 and
+  // 1.3 lie between the table's points, R = 3 dx is not the resolution used for the table.
+  CHECK(hydrodynamic_offset_dx(1.0) == Approx(0.36));
+  CHECK(hydrodynamic_offset_dx(0.5001) == Approx(hydrodynamic_offset_dx(0.65)));  // held outside the table
+  for (double t : {0.7, 0.9, 1.2, 1.4}) CHECK(hydrodynamic_offset_dx(t) < hydrodynamic_offset_dx(t - 0.1));
+  for (double tau : {0.7, 1.3}) {
+    INFO("tau = " << tau);
+    // as many viscous times as 400 steps at tau = 1
+    const int steps = static_cast<int>(400 * 0.5 / (tau - 0.5));
+    auto raw = drag_run(3, 12, 12, 12, {{0, 0, 0}}, 0.0, steps, 2.842 * 1.3, tau);
+    const auto jr = summary_of(*raw.flow);
+    CHECK(jr["validation"]["hydrodynamic_radius_offset_dx"].get<double>() == Approx(hydrodynamic_offset_dx(tau)).margin(0.03));
+    auto def = drag_run(3, 12, 12, 12, {{0, 0, 0}}, -1.0, steps, 2.842, tau);
+    const auto jd = summary_of(*def.flow);
+    CHECK(jd["ibm"]["retraction_source"] == "measured offset at this tau");
+    CHECK(jd["ibm"]["retraction_dx"].get<double>() == Approx(hydrodynamic_offset_dx(tau)));
+    CHECK(jd["validation"]["error"].get<double>() < 0.02);
+    // the fixed 0.36 dx of tau = 1 would leave the drag visibly off
+    auto fixed036 = drag_run(3, 12, 12, 12, {{0, 0, 0}}, 0.36, steps, 2.842, tau);
+    CHECK(summary_of(*fixed036.flow)["validation"]["error"].get<double>() > 0.04);
   }
 }
 

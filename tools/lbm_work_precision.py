@@ -15,7 +15,8 @@ coupled: the IBM drag on a fixed sphere in a simple cubic array at chi = 2R/L = 
   (ibm-drag-chi050.yaml) against Sangani & Acrivos (1982), K = 2.8420, for radius R = 2..8 lattice
   spacings (L = 4R, tau = 1, lattice force density 1e-6, 600 (L/16)^2 lattice steps: the same
   number of viscous relaxation times at each size), marker spacing 0.5 / 0.8 / 1.2 dx, with the
-  default marker retraction (0.36 dx, docs/ibm.md) and without it.
+  default marker retraction (0.36 dx, docs/ibm.md) and without it; --taus adds other relaxation
+  times (the retraction was calibrated at tau = 1) and prints the error of K against tau.
 
 Cost: aggflow's own loop wall time (summary.json wall_time_s); run with --jobs 1 on a quiet machine
 for timings (the lattice is memory-bound: two jobs at once share the bandwidth). Writes
@@ -51,7 +52,11 @@ def run_case(aggflow, name, base, sets):
             return {"name": name, "status": f"failed rc={p.returncode}: {p.stderr.strip()[-200:]}"}
     sm = json.load(open(summary))
     v = sm.get("validation") or {}
-    return {"name": name, "status": sm.get("status"), "error": v.get("error", float("nan")),
+    err = v.get("error", float("nan"))
+    ref, val = v.get("reference"), v.get("value")
+    # the summary's error is |value - reference| / |reference|; keep its sign where a reference exists
+    signed = (val - ref) / ref if isinstance(ref, (int, float)) and ref and isinstance(val, (int, float)) else err
+    return {"name": name, "status": sm.get("status"), "error": err, "signed_error": signed,
             "value": v.get("value"), "reference": v.get("reference"), "wall_s": sm.get("wall_time_s"),
             "steps": sm.get("steps"), "mlups": sm.get("mlups"), "lattice_updates": sm.get("lattice_updates")}
 
@@ -79,22 +84,25 @@ def lattice_jobs(ops, precs, tg_sizes, pois_sizes):
     return jobs
 
 
-def coupled_jobs(resolutions, spacings, retractions):
+def coupled_jobs(resolutions, spacings, retractions, taus=(1.0,)):
     jobs = []
-    for r in resolutions:
-        n = 4 * r                                      # chi = 2R/L = 0.5
-        dx = 1.0e-6 / r
-        dt = dx * dx / (6 * NU)                        # tau = 1
-        f = 1e-6 * RHO * dx / (dt * dt)                # lattice force density 1e-6
-        steps = round(600 * (n / 16) ** 2)
-        for s in spacings:
-            for q in retractions:
-                jobs.append(dict(case="sphere_drag", resolution=r, spacing=s, retraction=q, n=n,
-                                 name=f"drag-r{r}-s{s}-q{q}", base="configs/validation/ibm-drag-chi050.yaml",
-                                 sets=[f"flow.nx={n}", f"flow.ny={n}", f"flow.nz={n}", f"flow.resolution={r}",
-                                       f"flow.body_force_N_m3=[{f!r}, 0, 0]", f"run.dt_s={dt!r}",
-                                       f"run.duration_s={steps * dt!r}", f"flow.marker_spacing={s}",
-                                       f"flow.retraction={q}", "flow.ibm_validation_tolerance=1"]))
+    for tau in taus:
+        for r in resolutions:
+            n = 4 * r                                      # chi = 2R/L = 0.5
+            dx = 1.0e-6 / r
+            dt = (tau - 0.5) * dx * dx / (3 * NU)          # tau = 1: dx^2 / (6 nu)
+            f = 1e-6 * RHO * dx / (dt * dt)                # lattice force density 1e-6
+            # the same number of viscous times L^2 / nu at every size and tau (600 steps at L = 16, tau = 1)
+            steps = round(600 * (n / 16) ** 2 * 0.5 / (tau - 0.5))
+            for s in spacings:
+                for q in retractions:
+                    tag = "" if tau == 1.0 else f"-t{tau}"
+                    jobs.append(dict(case="sphere_drag", resolution=r, spacing=s, retraction=q, tau=tau, n=n,
+                                     name=f"drag-r{r}-s{s}-q{q}{tag}", base="configs/validation/ibm-drag-chi050.yaml",
+                                     sets=[f"flow.nx={n}", f"flow.ny={n}", f"flow.nz={n}", f"flow.resolution={r}",
+                                           f"flow.tau={tau}", f"flow.body_force_N_m3=[{f!r}, 0, 0]", f"run.dt_s={dt!r}",
+                                           f"run.duration_s={steps * dt!r}", f"flow.marker_spacing={s}",
+                                           f"flow.retraction={q}", "flow.ibm_validation_tolerance=1"]))
     return jobs
 
 
@@ -191,18 +199,30 @@ def lattice_part(a):
 
 
 def coupled_part(a):
+    taus = [float(x) for x in a.taus.split(",")]
     jobs = coupled_jobs([int(x) for x in a.resolutions.split(",")], [float(x) for x in a.spacings.split(",")],
-                        [float(x) for x in a.retractions.split(",")])
+                        [float(x) for x in a.retractions.split(",")], taus)
     rows = run_all(a.aggflow, jobs, a.jobs)
     write_csv(os.path.join(OUT, "coupled.csv"), rows,
-              ["case", "resolution", "spacing", "retraction", "n", "status", "steps", "wall_s", "mlups", "value",
-               "reference", "error"])
-    print("\n### sphere drag, chi = 0.5\n\n| R/dx | marker spacing (dx) | retraction (dx) | lattice | steps | wall (s) | K | error |")
+              ["case", "resolution", "spacing", "retraction", "tau", "n", "status", "steps", "wall_s", "mlups", "value",
+               "reference", "signed_error", "error"])
+    if taus != [1.0]:
+        # the retraction was calibrated at tau = 1 (docs/ibm.md): how it transfers to other tau
+        print("\n### sphere drag against tau ((K - K_SA) / K_SA)\n\n| R/dx | spacing | retraction | "
+              + " | ".join(f"tau = {t:g}" for t in taus) + " |\n|---|---|---|" + "---|" * len(taus))
+        for (r, s_, q) in sorted({(x["resolution"], x["spacing"], x["retraction"]) for x in rows}):
+            cells = []
+            for t in taus:
+                m = [x for x in rows if (x["resolution"], x["spacing"], x["retraction"], x["tau"]) == (r, s_, q, t)]
+                cells.append(f"{m[0].get('signed_error', float('nan')):+.2e}" if m and m[0].get("status") == "completed" else "-")
+            print(f"| {r} | {s_} | {q} | " + " | ".join(cells) + " |")
+        rows = [x for x in rows if x["tau"] == 1.0]   # the cost tables and figure: tau = 1
+    print("\n### sphere drag, chi = 0.5\n\n| R/dx | marker spacing (dx) | retraction (dx) | lattice | steps | wall (s) | K | (K - K_SA) / K_SA |")
     print("|---|---|---|---|---|---|---|---|")
     for r in sorted(rows, key=lambda r: (r["retraction"], r["spacing"], r["resolution"])):
         print(f"| {r['resolution']} | {r['spacing']} | {r['retraction']} | {r['n']}^3 | {r.get('steps')} | "
               f"{r.get('wall_s', float('nan')):.3g} | {r.get('value') or float('nan'):.4f} | "
-              f"{r.get('error', float('nan')):+.2e} |" + ("" if r.get("status") == "completed" else f" {r.get('status')}"))
+              f"{r.get('signed_error', float('nan')):+.2e} |" + ("" if r.get("status") == "completed" else f" {r.get('status')}"))
     series = []
     for q in sorted({r["retraction"] for r in rows}, reverse=True):
         for s in sorted({r["spacing"] for r in rows}):
@@ -229,6 +249,7 @@ def main():
     ap.add_argument("--resolutions", default="2,3,4,6,8")
     ap.add_argument("--spacings", default="0.5,0.8,1.2")
     ap.add_argument("--retractions", default="0.36,0")
+    ap.add_argument("--taus", default="1.0", help="relaxation times of the coupled part (e.g. 0.65,0.8,1,1.5)")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--reuse", action="store_true", help="reuse runs already in --out")
     ap.add_argument("--out", default=os.path.join(ROOT, "build-bench/lbm-work-precision"))

@@ -30,8 +30,9 @@ void LbmIbmFlow::declare(ParamDecl& d) {
   d.string("marker_distribution", "fibonacci", "how markers are spread on a shell: fibonacci (golden spiral, "
                                                "near-uniform), latitude (rings; more anisotropic)")
       .choices({"fibonacci", "latitude"});
-  d.real("retraction", 0.36, "dx", "radius of the surface shell is Rp - retraction (dx): corrects the diffuse "
-                                  "interface's hydrodynamic radius (docs/ibm.md)")
+  d.real_optional("retraction", "dx", "radius of the surface shell is Rp - retraction (dx): corrects the diffuse "
+                                     "interface's hydrodynamic radius; absent: the offset measured at this run's tau "
+                                     "(0.36 dx at tau = 1, 0.56 at 0.65, 0.21 at 1.5; docs/ibm.md)")
       .min(-1.0).max(1.5);
   d.integer("inner_layers", 1, "marker shells inside each particle, spaced by marker_spacing, that force the inner "
                                "fluid into solid-body motion")
@@ -115,7 +116,18 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
   const UnitMap& u = lbm_->units();
   r_lat_ = phys_.particle_radius / u.dx;
   if (r_lat_ < 1.5 && log_) log_->warn("lbm_ibm: Rp = {:.3g} dx: the 3-point kernel needs Rp of a few dx", r_lat_);
-  shells_ = particle_shells(r_lat_, p_.real("marker_spacing"), p_.real("retraction"),
+  // The interface's radius offset depends on tau (docs/ibm.md, "Retraction and tau"): by default the
+  // shell is retracted by the offset measured at this tau; a retraction given in the config is used
+  // as it is, with a warning when it leaves the hydrodynamic radius visibly off Rp.
+  retraction_ = p_.has("retraction") ? p_.real("retraction") : hydrodynamic_offset_dx(u.tau);
+  radius_error_dx_ = hydrodynamic_offset_dx(u.tau) - retraction_;
+  if (std::abs(radius_error_dx_) > 0.05 && log_)
+    log_->warn("lbm_ibm: at tau = {:.4g} the spheres' hydrodynamic radius is about Rp {:+.2f} dx ({:+.1f} % of Rp; "
+               "measured offset {:.3f} dx, flow.retraction {:.3f} dx): drag and torque are off by more than that; "
+               "leave flow.retraction out (it then follows tau) or set it to {:.2f} (docs/ibm.md, \"Retraction and tau\")",
+               u.tau, radius_error_dx_, 100.0 * radius_error_dx_ / r_lat_, hydrodynamic_offset_dx(u.tau), retraction_,
+               hydrodynamic_offset_dx(u.tau));
+  shells_ = particle_shells(r_lat_, p_.real("marker_spacing"), retraction_,
                             static_cast<int>(p_.integer("inner_layers")), p_.str("marker_distribution"));
   markers_.clear();
   for (std::size_t i = 0; i < s.size(); ++i)
@@ -531,6 +543,20 @@ Eigen::Vector3d LbmIbmFlow::mean_fluid_velocity() const {
 
 // ---------------------------------------------------------------- reference values
 
+double hydrodynamic_offset_dx(double tau) {
+  // tools/lbm_work_precision.py --part coupled --retractions 0 --taus 0.65,0.8,1.0,1.5 (mean over R = 3..8)
+  // At tau = 1 the table holds 0.36, the value calibrated first (docs/ibm.md; measured 0.361-0.367).
+  static constexpr std::array<std::array<double, 2>, 4> kTable{{{0.65, 0.563}, {0.8, 0.457}, {1.0, 0.36}, {1.5, 0.207}}};
+  if (tau <= kTable.front()[0]) return kTable.front()[1];
+  if (tau >= kTable.back()[0]) return kTable.back()[1];
+  for (std::size_t k = 1; k < kTable.size(); ++k)
+    if (tau <= kTable[k][0]) {
+      const double w = (tau - kTable[k - 1][0]) / (kTable[k][0] - kTable[k - 1][0]);
+      return (1.0 - w) * kTable[k - 1][1] + w * kTable[k][1];
+    }
+  return kTable.back()[1];
+}
+
 double sangani_acrivos_K(double chi) {
   const double phi = std::numbers::pi / 6.0 * chi * chi * chi;
   const double c = std::cbrt(phi);
@@ -615,6 +641,9 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
     b["shells"].push_back({{"radius_dx", s.radius}, {"markers", s.offsets.size()}, {"area_dx2", s.area}});
   b["markers_total"] = markers_.size();
   b["forcing_iterations"] = iterations_;
+  b["retraction_dx"] = retraction_;
+  b["retraction_source"] = p_.has("retraction") ? "flow.retraction" : "measured offset at this tau";
+  b["expected_radius_error_dx"] = radius_error_dx_;  // expected R_h - Rp at this tau (docs/ibm.md)
   b["lattice_speedup"] = speedup_;
   b["fixed"] = fixed_;
   b["inner_mass_kg"] = inner_mass_;

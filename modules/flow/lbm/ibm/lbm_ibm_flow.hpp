@@ -106,6 +106,8 @@ class LbmIbmFlow final : public FlowModel {
   std::vector<Eigen::Vector3d> owed_p_, owed_l_;
   bool have_held_ = false, fixed_ = false, correct_ = true;
   double speedup_ = 1, aggregate_radius_ = 0, r_lat_ = 0, inner_mass_ = 0, inner_inertia_ = 0;
+  double retraction_ = 0;        ///< marker shell retraction used, dx
+  double radius_error_dx_ = 0;   ///< expected hydrodynamic radius - Rp at this tau, dx
   int iterations_ = 1;
   long long field_interval_ = 0, lattice_steps_ = 0;
   std::string validation_, correction_ = "total";
@@ -118,6 +120,13 @@ class LbmIbmFlow final : public FlowModel {
   bool have_exit_ = false;
   double max_marker_slip_ = 0;
 };
+
+/// The diffuse interface's hydrodynamic-radius offset R_h - R (in dx) of a sphere without marker
+/// retraction, against the relaxation time: measured with the sphere-drag validation (chi = 0.5,
+/// R = 2..8 dx, marker spacing 0.8 dx, one forcing pass; the same offset to +-0.01 dx at every R)
+/// at tau = 0.65, 0.8, 1, 1.5 and interpolated linearly (held constant outside). The default
+/// retraction is this offset at the run's tau (0.36 dx at tau = 1; docs/ibm.md, "Retraction and tau").
+double hydrodynamic_offset_dx(double tau);
 
 /// Sangani & Acrivos (1982) drag factor of a simple cubic array, K(chi) with chi = 2R/L, from the
 /// series K^-1 = 1 - 1.7601 phi^1/3 + phi - 1.5593 phi^2 + 3.9799 phi^8/3 - 3.0734 phi^10/3.
