@@ -14,10 +14,11 @@
 #   lbm_peer       tools/peers/lbm_peer.sh --reps 3 (LAMMPS fix lb/fluid) (~4 min; builds the peer once, ~10 min)
 #   work_precision tools/work_precision.py --breakage (DEM)               (~5 min)
 #   lbm_work_precision tools/lbm_work_precision.py (lattice, coupled)     (~5 min)
+#   ibm_tau        the IBM drag against tau (docs/ibm.md, "Retraction and tau")  (~2 min)
 #   stability      tools/stability_stress.py                              (~1 min)
 #   ibm            configs/lbm-ibm-aggregate-reduced.yaml, 1 thread       (~2 min)
 #   ibm_scaling    the same aggregate in boxes of 16 ... 40 Rp, strain 0.002 (domain size)  (~2 min)
-#   reference      configs/reference.yaml in full: as shipped, and the study's update at 1e-9 s (~5 min)
+#   reference      configs/reference.yaml in full: as shipped, the study's update at 2e-9 and 1e-9 s (~9 min)
 # Run it on a quiet machine: the parts run one after the other and nothing else should run.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -27,7 +28,7 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --skip) skip=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
-    -h|--help) sed -n 2,22p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,23p "$0"; exit 0 ;;
     *) out=$1; shift ;;
   esac
 done
@@ -98,6 +99,8 @@ part work_precision "$PY" "$root/tools/work_precision.py" --aggflow "$agg" --bre
   --out "$out/work-precision" --figure "$root/docs/figures/work-precision-dem.png"
 part lbm_work_precision "$PY" "$root/tools/lbm_work_precision.py" --aggflow "$agg" --jobs 1 \
   --out "$out/lbm-work-precision" --figures "$root/docs/figures"
+part ibm_tau "$PY" "$root/tools/lbm_work_precision.py" --aggflow "$agg" --jobs 1 --part coupled --spacings 0.8 \
+  --retractions 0.36,0 --taus 0.65,0.8,1.0,1.5 --out "$out/ibm-tau" --figures "$out/ibm-tau"
 part stability "$PY" "$root/tools/stability_stress.py" --aggflow "$agg" --out "$out/stability"
 part ibm "$agg" run "$root/configs/lbm-ibm-aggregate-reduced.yaml" --set run.threads=1 --set flow.field_interval=0 \
   --set outputs=[] --out "$out/ibm-reduced"
