@@ -28,7 +28,7 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --skip) skip=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
-    -h|--help) sed -n 2,23p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,22p "$0"; exit 0 ;;
     *) out=$1; shift ;;
   esac
 done
