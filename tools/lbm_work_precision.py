@@ -16,7 +16,8 @@ coupled: the IBM drag on a fixed sphere in a simple cubic array at chi = 2R/L = 
   spacings (L = 4R, tau = 1, lattice force density 1e-6, 600 (L/16)^2 lattice steps: the same
   number of viscous relaxation times at each size), marker spacing 0.5 / 0.8 / 1.2 dx, with the
   default marker retraction (0.36 dx, docs/ibm.md) and without it; --taus adds other relaxation
-  times (the retraction was calibrated at tau = 1) and prints the error of K against tau.
+  times (the retraction was calibrated at tau = 1) and prints the error of K against tau;
+  `--retractions auto` leaves flow.retraction out (the default, which follows tau).
 
 Cost: aggflow's own loop wall time (summary.json wall_time_s); run with --jobs 1 on a quiet machine
 for timings (the lattice is memory-bound: two jobs at once share the bandwidth). Writes
@@ -97,12 +98,15 @@ def coupled_jobs(resolutions, spacings, retractions, taus=(1.0,)):
             for s in spacings:
                 for q in retractions:
                     tag = "" if tau == 1.0 else f"-t{tau}"
+                    sets = [f"flow.nx={n}", f"flow.ny={n}", f"flow.nz={n}", f"flow.resolution={r}",
+                            f"flow.tau={tau}", f"flow.body_force_N_m3=[{f!r}, 0, 0]", f"run.dt_s={dt!r}",
+                            f"run.duration_s={steps * dt!r}", f"flow.marker_spacing={s}",
+                            "flow.ibm_validation_tolerance=1"]
+                    if q != "auto":  # auto: flow.retraction left out, the default that follows tau
+                        sets.append(f"flow.retraction={q}")
                     jobs.append(dict(case="sphere_drag", resolution=r, spacing=s, retraction=q, tau=tau, n=n,
                                      name=f"drag-r{r}-s{s}-q{q}{tag}", base="configs/validation/ibm-drag-chi050.yaml",
-                                     sets=[f"flow.nx={n}", f"flow.ny={n}", f"flow.nz={n}", f"flow.resolution={r}",
-                                           f"flow.tau={tau}", f"flow.body_force_N_m3=[{f!r}, 0, 0]", f"run.dt_s={dt!r}",
-                                           f"run.duration_s={steps * dt!r}", f"flow.marker_spacing={s}",
-                                           f"flow.retraction={q}", "flow.ibm_validation_tolerance=1"]))
+                                     sets=sets))
     return jobs
 
 
@@ -201,7 +205,7 @@ def lattice_part(a):
 def coupled_part(a):
     taus = [float(x) for x in a.taus.split(",")]
     jobs = coupled_jobs([int(x) for x in a.resolutions.split(",")], [float(x) for x in a.spacings.split(",")],
-                        [float(x) for x in a.retractions.split(",")], taus)
+                        [x if x == "auto" else float(x) for x in a.retractions.split(",")], taus)
     rows = run_all(a.aggflow, jobs, a.jobs)
     write_csv(os.path.join(OUT, "coupled.csv"), rows,
               ["case", "resolution", "spacing", "retraction", "tau", "n", "status", "steps", "wall_s", "mlups", "value",
@@ -210,7 +214,8 @@ def coupled_part(a):
         # the retraction was calibrated at tau = 1 (docs/ibm.md): how it transfers to other tau
         print("\n### sphere drag against tau ((K - K_SA) / K_SA)\n\n| R/dx | spacing | retraction | "
               + " | ".join(f"tau = {t:g}" for t in taus) + " |\n|---|---|---|" + "---|" * len(taus))
-        for (r, s_, q) in sorted({(x["resolution"], x["spacing"], x["retraction"]) for x in rows}):
+        for (r, s_, q) in sorted({(x["resolution"], x["spacing"], x["retraction"]) for x in rows},
+                                 key=lambda t: (t[0], t[1], str(t[2]))):
             cells = []
             for t in taus:
                 m = [x for x in rows if (x["resolution"], x["spacing"], x["retraction"], x["tau"]) == (r, s_, q, t)]
@@ -219,12 +224,12 @@ def coupled_part(a):
         rows = [x for x in rows if x["tau"] == 1.0]   # the cost tables and figure: tau = 1
     print("\n### sphere drag, chi = 0.5\n\n| R/dx | marker spacing (dx) | retraction (dx) | lattice | steps | wall (s) | K | (K - K_SA) / K_SA |")
     print("|---|---|---|---|---|---|---|---|")
-    for r in sorted(rows, key=lambda r: (r["retraction"], r["spacing"], r["resolution"])):
+    for r in sorted(rows, key=lambda r: (str(r["retraction"]), r["spacing"], r["resolution"])):
         print(f"| {r['resolution']} | {r['spacing']} | {r['retraction']} | {r['n']}^3 | {r.get('steps')} | "
               f"{r.get('wall_s', float('nan')):.3g} | {r.get('value') or float('nan'):.4f} | "
               f"{r.get('signed_error', float('nan')):+.2e} |" + ("" if r.get("status") == "completed" else f" {r.get('status')}"))
     series = []
-    for q in sorted({r["retraction"] for r in rows}, reverse=True):
+    for q in sorted({r["retraction"] for r in rows}, key=str, reverse=True):
         for s in sorted({r["spacing"] for r in rows}):
             rr = sorted([r for r in rows if r["spacing"] == s and r["retraction"] == q and r.get("status") == "completed"],
                         key=lambda r: r["resolution"])
@@ -248,7 +253,7 @@ def main():
     ap.add_argument("--pois-sizes", default="8,16,32,64")
     ap.add_argument("--resolutions", default="2,3,4,6,8")
     ap.add_argument("--spacings", default="0.5,0.8,1.2")
-    ap.add_argument("--retractions", default="0.36,0")
+    ap.add_argument("--retractions", default="0.36,0", help="marker retractions (dx); auto: leave flow.retraction out")
     ap.add_argument("--taus", default="1.0", help="relaxation times of the coupled part (e.g. 0.65,0.8,1,1.5)")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--reuse", action="store_true", help="reuse runs already in --out")

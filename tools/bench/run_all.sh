@@ -100,7 +100,7 @@ part work_precision "$PY" "$root/tools/work_precision.py" --aggflow "$agg" --bre
 part lbm_work_precision "$PY" "$root/tools/lbm_work_precision.py" --aggflow "$agg" --jobs 1 \
   --out "$out/lbm-work-precision" --figures "$root/docs/figures"
 part ibm_tau "$PY" "$root/tools/lbm_work_precision.py" --aggflow "$agg" --jobs 1 --part coupled --spacings 0.8 \
-  --retractions 0.36,0 --taus 0.65,0.8,1.0,1.5 --out "$out/ibm-tau" --figures "$out/ibm-tau"
+  --retractions 0.36,0,auto --taus 0.65,0.8,1.0,1.5 --out "$out/ibm-tau" --figures "$out/ibm-tau"
 part stability "$PY" "$root/tools/stability_stress.py" --aggflow "$agg" --out "$out/stability"
 part ibm "$agg" run "$root/configs/lbm-ibm-aggregate-reduced.yaml" --set run.threads=1 --set flow.field_interval=0 \
   --set outputs=[] --out "$out/ibm-reduced"
