@@ -25,6 +25,14 @@ double Scene::cutoff_gap(double ri, double rj) const {
   return g;
 }
 
+long long Scene::strain_interval_steps(double interval_strain) const {
+  if (!(dt > 0.0)) return 1;
+  const double interval_s = physics.shear_rate > 0.0 ? interval_strain / physics.shear_rate : end_time / 100.0;
+  const double steps = std::round(interval_s / dt);
+  if (!(steps >= 1.0)) return 1;
+  return steps > 9e18 ? static_cast<long long>(9e18) : static_cast<long long>(steps);
+}
+
 namespace {
 // Gaps scanned when looking for the well: log-spaced from 1e-7 of the mean radius to the cut-off.
 template <class F>

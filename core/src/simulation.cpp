@@ -236,11 +236,9 @@ void Simulation::setup() {
   if (cfg_.study.has("aggregate")) study_json_["aggregate"] = cfg_.study.integer("aggregate");
 
   // Sampling: observables and timeseries rows share one interval.
-  const double sample_dt = cfg_.run.has("sample_interval_s")
-                               ? cfg_.run.real("sample_interval_s")
-                               : (ph.shear_rate > 0 ? cfg_.run.real("sample_interval_strain") / ph.shear_rate
-                                                    : scene_.end_time / 100.0);
-  sample_every_ = std::max<long long>(1, std::llround(sample_dt / clock_.dt));
+  sample_every_ = cfg_.run.has("sample_interval_s")
+                      ? std::max<long long>(1, std::llround(cfg_.run.real("sample_interval_s") / clock_.dt))
+                      : scene_.strain_interval_steps(cfg_.run.real("sample_interval_strain"));
 
   for (const auto& c : cfg_.observables) {
     observables_.push_back(build(reg_.observables, c, scene_, libs_));

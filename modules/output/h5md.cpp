@@ -59,7 +59,7 @@ void H5md::declare(ParamDecl& d) {
 
 H5md::H5md(const Params& p, const Scene& s)
     : file_(p.str("file")), author_(p.str("author")), interval_strain_(p.real("interval_strain")), bond_gap_(p.real("bond_gap_m")) {
-  interval_ = steps_for(s.dt, s.physics.shear_rate, s.end_time);
+  interval_ = s.strain_interval_steps(interval_strain_);
 }
 
 H5md::~H5md() {
@@ -67,16 +67,6 @@ H5md::~H5md() {
     finish();
   } catch (...) {
   }
-}
-
-long long H5md::steps_for(double dt, double shear_rate, double end_time) const {
-  if (!(dt > 0.0)) return 1;
-  // Without shear a strain interval is never reached; a frame every step (the old fallback) made a
-  // shear-free validation run spend 85 % of its time writing empty frames. Same rule as the
-  // kernel's sampling instead (Simulation::setup: end_time / 100).
-  const double steps = shear_rate > 0.0 ? std::round(interval_strain_ / (shear_rate * dt)) : std::round(end_time / 100.0 / dt);
-  if (!(steps >= 1.0)) return 1;
-  return steps > 9e18 ? static_cast<long long>(9e18) : static_cast<long long>(steps);
 }
 
 H5md::Series H5md::make_series(const h5::Group& g, const std::vector<std::uint64_t>& shape, bool integer) {
@@ -101,7 +91,8 @@ void H5md::Series::append(long long st, double t, const std::int64_t* v, std::si
 }
 
 void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& resolved_config) {
-  interval_ = steps_for(s.dt, s.physics.shear_rate, s.end_time);
+  // the kernel's rule for strain intervals (without shear: 100 frames over the run, as the samples)
+  interval_ = s.strain_interval_steps(interval_strain_);
   std::filesystem::path p(file_);
   if (p.is_relative() && !s.out_dir.empty()) p = s.out_dir / p;
   filename_ = p.string();

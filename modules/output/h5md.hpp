@@ -30,7 +30,6 @@ class H5md : public Output {
     void append(long long step, double time, const std::int64_t* v, std::size_t n);
   };
   static Series make_series(const h5::Group& g, const std::vector<std::uint64_t>& shape, bool integer);
-  long long steps_for(double dt, double shear_rate, double end_time) const;
 
   std::string file_, author_;
   double interval_strain_;

@@ -78,6 +78,9 @@ class Scene {
   double max_attraction(double ri, double rj) const;
   /// Largest surface gap at which any interaction acts, m.
   double cutoff_gap(double ri, double rj) const;
+  /// Steps between events given as a strain interval (samples, frames): round(strain / (shear_rate
+  /// dt)), at least 1. Without shear strain does not advance: 100 events over the run instead.
+  long long strain_interval_steps(double interval_strain) const;
 
   /// Notes to show in the log and record in summary.json ("skipped": what this scene does not need).
   std::vector<std::string> notes;
