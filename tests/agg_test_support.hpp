@@ -1,27 +1,39 @@
 #pragma once
-// Helpers of the aggregate tests (test_morphology, test_generators, test_h5md): Params from a
-// declaration's defaults, and a stand-in for the default cohesive interactions (physics.md §4,
+// Helpers of the component tests (test_morphology, test_generators, test_h5md, the lbm and ibm
+// tests): Params from a declaration's defaults, and a stand-in for the default cohesive interactions (physics.md §4,
 // van der Waals near-contact + Born) so that generator tests do not depend on modules/interactions.
 
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
 
+#include <catch2/catch.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <unistd.h>
 
 namespace aggtest {
 
-/// Params with every default of `decl`, then `given` applied as if written in a config.
-inline aggflow::Params make_params(const aggflow::ParamDecl& decl, const std::map<std::string, aggflow::ParamValue>& given = {}) {
+/// Params with every default of `decl`, then `given` applied as if written in a config; every given
+/// key must be declared and in range (a test that sets a mistyped key fails here, not silently).
+inline aggflow::Params make_params(const aggflow::ParamDecl& decl,
+                                   const std::vector<std::pair<std::string, aggflow::ParamValue>>& given = {},
+                                   const std::string& block = "test") {
   aggflow::Params p;
-  p.block = "test";
+  p.block = block;
   for (const auto& s : decl.specs())
     if (s.default_value) p.set(s.name, *s.default_value, aggflow::ValueOrigin::Default);
-  for (const auto& [k, v] : given) p.set(k, v, aggflow::ValueOrigin::Config, aggflow::SourceMark{"test.yaml", 1, 1});
+  for (const auto& [k, v] : given) {
+    INFO("parameter " << k);
+    REQUIRE(decl.find(k) != nullptr);
+    REQUIRE(aggflow::check_range(*decl.find(k), v).empty());
+    p.set(k, v, aggflow::ValueOrigin::Config, aggflow::SourceMark{"test.yaml", 1, 1});
+  }
   return p;
 }
 

@@ -19,7 +19,7 @@ namespace {
 void write_text(const std::filesystem::path& p, const std::string& s) {
   std::ofstream(p) << s;
 }
-ParticleState run_generator(const Scene& scene, const std::map<std::string, ParamValue>& given) {
+ParticleState run_generator(const Scene& scene, const std::vector<std::pair<std::string, ParamValue>>& given) {
   ParamDecl decl;
   gen::TunableFractal::declare(decl);
   gen::TunableFractal g(aggtest::make_params(decl, given), scene);

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers of the immersed-boundary tests: build an `lbm_ibm` FlowModel directly from parameters and
 // step it with (or without) the semi-implicit update of physics.md §3 in the loop.
+#include "agg_test_support.hpp"
 #include "modules/flow/lbm/ibm/lbm_ibm_flow.hpp"
 
 #include <catch2/catch.hpp>
@@ -20,16 +21,7 @@ using namespace aggflow::lbm::ibm;
 inline Params ibm_params(const std::vector<std::pair<std::string, ParamValue>>& set) {
   ParamDecl d;
   LbmIbmFlow::declare(d);
-  Params p;
-  p.block = "flow";
-  for (const auto& s : d.specs())
-    if (s.default_value) p.set(s.name, *s.default_value, ValueOrigin::Default);
-  for (const auto& [k, v] : set) {
-    REQUIRE(d.find(k) != nullptr);
-    REQUIRE(check_range(*d.find(k), v).empty());
-    p.set(k, v, ValueOrigin::Config);
-  }
-  return p;
+  return aggtest::make_params(d, set, "flow");
 }
 
 /// SI lattice step of a run with Rp = 1 um, nu = 1e-6 m^2/s at resolution res (nodes per Rp) and tau.

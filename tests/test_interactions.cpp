@@ -1,6 +1,7 @@
 // Interaction models (modules/interactions, docs/interactions.md): the DLVO-type normal laws, the
 // restoring tangential springs and the math of the hamaker_exact example plugin.
 
+#include "agg_test_support.hpp"
 #include "aggflow/components.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/params.hpp"
@@ -33,16 +34,7 @@ template <class C>
 Params params_of(const std::map<std::string, ParamValue>& over = {}) {
   ParamDecl d;
   C::declare(d);
-  Params p;
-  p.block = "interactions[0]";
-  for (const auto& spec : d.specs()) {
-    auto it = over.find(spec.name);
-    if (it != over.end())
-      p.set(spec.name, it->second, ValueOrigin::Config);
-    else if (spec.default_value)
-      p.set(spec.name, *spec.default_value, ValueOrigin::Default);
-  }
-  return p;
+  return aggtest::make_params(d, {over.begin(), over.end()}, "interactions[0]");
 }
 
 Scene make_scene(double hamaker = kAH) {

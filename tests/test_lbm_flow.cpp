@@ -1,5 +1,6 @@
 // The `lbm` FlowModel: registration, bounds (tau, Mach) refused with the bound named, NaN detection,
 // validation block, field output (HDF5 + XDMF).
+#include "agg_test_support.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/hdf5.hpp"
 #include "modules/flow/lbm/lbm_flow.hpp"
@@ -22,16 +23,7 @@ namespace {
 Params make_params(const std::vector<std::pair<std::string, ParamValue>>& set) {
   ParamDecl d;
   LbmFlow::declare(d);
-  Params p;
-  p.block = "flow";
-  for (const auto& s : d.specs())
-    if (s.default_value) p.set(s.name, *s.default_value, ValueOrigin::Default);
-  for (const auto& [k, v] : set) {
-    REQUIRE(d.find(k) != nullptr);
-    REQUIRE(check_range(*d.find(k), v).empty());
-    p.set(k, v, ValueOrigin::Config);
-  }
-  return p;
+  return aggtest::make_params(d, set, "flow");
 }
 
 Scene make_scene(double dt, double gdot, const std::string& dir = "") {
