@@ -64,32 +64,27 @@ def main():
             xs = np.array(pos["value"][k]) / rp
     S = P / (gd * rp)
     fig = plt.figure(figsize=(15, 4.8))
-    ax1 = fig.add_subplot(1, 3, 1)
+    vmax = max(4.0, np.percentile(S, 99.5))
+
+    def slice_panel(k, h, v, S2, normal, hv, labels, title):
+        """One slice through the centre: |v - gd z e_x| / (gd Rp), the 2 contour, the spheres it cuts."""
+        ax = fig.add_subplot(1, 3, k)
+        im = ax.pcolormesh(h, v, S2, shading="auto", cmap="viridis", vmin=0, vmax=vmax)
+        ax.contour(h, v, S2, levels=[2.0], colors="w", linewidths=1.2)
+        if xs is not None:
+            for c in xs[np.abs(xs[:, normal]) < 1.0]:
+                ax.add_patch(plt.Circle((c[hv[0]], c[hv[1]]), np.sqrt(max(0.0, 1 - c[normal] ** 2)), fill=False,
+                                        color="r", lw=0.8))
+        ax.set_aspect("equal")
+        ax.set_xlabel(labels[0])
+        ax.set_ylabel(labels[1])
+        ax.set_title(title)
+        fig.colorbar(im, ax=ax, shrink=0.8)
+
     j0 = int(np.argmin(np.abs(Y)))
-    im = ax1.pcolormesh(X, Z, S[:, j0, :], shading="auto", cmap="viridis", vmin=0, vmax=max(4.0, np.percentile(S, 99.5)))
-    ax1.contour(X, Z, S[:, j0, :], levels=[2.0], colors="w", linewidths=1.2)
-    if xs is not None:
-        sel = np.abs(xs[:, 1]) < 1.0
-        for c in xs[sel]:
-            ax1.add_patch(plt.Circle((c[0], c[2]), np.sqrt(max(0.0, 1 - c[1] ** 2)), fill=False, color="r", lw=0.8))
-    ax1.set_aspect("equal")
-    ax1.set_xlabel("x / Rp")
-    ax1.set_ylabel("z / Rp")
-    ax1.set_title("slice y = 0: |v - gd z e_x| / (gd Rp), white: 2")
-    fig.colorbar(im, ax=ax1, shrink=0.8)
-    ax2 = fig.add_subplot(1, 3, 2)
+    slice_panel(1, X, Z, S[:, j0, :], 1, (0, 2), ("x / Rp", "z / Rp"), "slice y = 0: |v - gd z e_x| / (gd Rp), white: 2")
     k0 = int(np.argmin(np.abs(Z)))
-    im2 = ax2.pcolormesh(X, Y, S[k0, :, :], shading="auto", cmap="viridis", vmin=0, vmax=max(4.0, np.percentile(S, 99.5)))
-    ax2.contour(X, Y, S[k0, :, :], levels=[2.0], colors="w", linewidths=1.2)
-    if xs is not None:
-        sel = np.abs(xs[:, 2]) < 1.0
-        for c in xs[sel]:
-            ax2.add_patch(plt.Circle((c[0], c[1]), np.sqrt(max(0.0, 1 - c[2] ** 2)), fill=False, color="r", lw=0.8))
-    ax2.set_aspect("equal")
-    ax2.set_xlabel("x / Rp")
-    ax2.set_ylabel("y / Rp")
-    ax2.set_title("slice z = 0")
-    fig.colorbar(im2, ax=ax2, shrink=0.8)
+    slice_panel(2, X, Y, S[k0, :, :], 2, (0, 1), ("x / Rp", "y / Rp"), "slice z = 0")
     ax3 = fig.add_subplot(1, 3, 3, projection="3d")
     kk, jj, ii = np.nonzero(S > 2.0)
     if len(ii) > 40000:

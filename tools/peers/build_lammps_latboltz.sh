@@ -17,7 +17,7 @@ if [ -x "$exe" ]; then echo "$exe"; exit 0; fi
 mkdir -p "$dir"
 cd "$dir"
 if ! ls lammps_*.orig.tar.xz >/dev/null 2>&1; then
-  if ! grep -rqs "deb-src\|Types: deb-src" /etc/apt/sources.list /etc/apt/sources.list.d/; then
+  if ! grep -rqs "deb-src" /etc/apt/sources.list /etc/apt/sources.list.d/; then
     cat > /etc/apt/sources.list.d/aggflow-deb-src.sources <<'SRC'
 Types: deb-src
 URIs: http://deb.debian.org/debian
