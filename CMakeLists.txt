@@ -37,7 +37,7 @@ if(AGGFLOW_SANITIZE)
 endif()
 
 # Build id: what a plugin must match to be loaded (design.md, plugin ABI).
-set(AGGFLOW_ABI_VERSION 1)
+set(AGGFLOW_ABI_VERSION 2)
 string(TOLOWER "${CMAKE_BUILD_TYPE}" AGGFLOW_BUILD_TYPE_LC)
 set(AGGFLOW_BUILD_ID "gcc-${CMAKE_CXX_COMPILER_VERSION};c++${CMAKE_CXX_STANDARD};eigen-${Eigen3_VERSION};align-${CMAKE_CXX_COMPILER_ID};real-double;${AGGFLOW_BUILD_TYPE_LC}")
 configure_file(core/include/aggflow/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/aggflow/build_info.hpp @ONLY)

@@ -1,5 +1,6 @@
 #include "aggflow/registry.hpp"
 #include "modules/builtin.hpp"
+#include "modules/study/study_block.hpp"
 
 namespace aggflow {
 
@@ -11,6 +12,7 @@ void register_builtin_components(Registries& r) {
   modules::register_generators(r);
   modules::register_observables(r);
   modules::register_outputs(r);
+  modules::register_study(r);
 }
 
 Registries& registries() {

@@ -55,7 +55,8 @@ class VdwBornModel : public aggflow::InteractionModel {
     const double dborn = a_ * nb_ * (db / s - b / (s * s));  // dV_Born/ds
     return -(dvdw + dborn) / rp;
   }
-  void add_forces(const aggflow::ParticleState&, aggflow::PairView, aggflow::ForceAccumulator&, const aggflow::Clock&) override {}
+  void add_forces(const aggflow::ParticleState&, const aggflow::PairView&, aggflow::ForceAccumulator&,
+                  const aggflow::Clock&) const override {}
 
  private:
   double a_, nb_;
@@ -67,7 +68,8 @@ class GapSpring : public aggflow::InteractionModel {
   explicit GapSpring(double gap) : gap_(gap) {}
   double cutoff_gap(double, double) const override { return 20.0 * gap_; }
   double normal_force(double r, double ri, double rj) const override { return -(r - ri - rj - gap_); }
-  void add_forces(const aggflow::ParticleState&, aggflow::PairView, aggflow::ForceAccumulator&, const aggflow::Clock&) override {}
+  void add_forces(const aggflow::ParticleState&, const aggflow::PairView&, aggflow::ForceAccumulator&,
+                  const aggflow::Clock&) const override {}
 
  private:
   double gap_;

@@ -34,7 +34,7 @@ Written write_three_frames(const std::filesystem::path& dir) {
   outputs::H5md::declare(decl);
   outputs::H5md out(aggtest::make_params(decl, {{"file", std::string("run.h5")}}), scene);
   nlohmann::json cfg = {{"aggregate", {{"type", "tunable_fractal"}, {"n", 20}}}, {"run", {{"duration_strain", 1.0}}}};
-  out.open(scene, st, cfg);
+  out.open(scene, st, cfg, false);
   CHECK(out.interval() == 1000);  // 0.1 strain / (100 1/s * 1e-6 s)
   std::vector<Pair> pairs;
   ContactHistory hist;
@@ -152,7 +152,7 @@ TEST_CASE("h5md: a crash keeps the frames written so far", "[h5md]") {
   ParamDecl decl;
   outputs::H5md::declare(decl);
   auto out = std::make_unique<outputs::H5md>(aggtest::make_params(decl), scene);
-  out->open(scene, st, nlohmann::json::object());
+  out->open(scene, st, nlohmann::json::object(), false);
   std::vector<Pair> pairs;
   ContactHistory hist;
   Clock c;
@@ -180,10 +180,10 @@ TEST_CASE("h5md: without shear, 100 frames over the run instead of one per step"
   ParamDecl decl;
   outputs::H5md::declare(decl);
   outputs::H5md out(aggtest::make_params(decl, {{"file", std::string("still.h5")}}), scene);
-  out.open(scene, st, nlohmann::json::object());
+  out.open(scene, st, nlohmann::json::object(), false);
   CHECK(out.interval() == 1000);
   scene.physics.shear_rate = 100.0;  // with shear the strain rule holds: 0.1 / (100 1/s * 1e-9 s)
   outputs::H5md sheared(aggtest::make_params(decl, {{"file", std::string("sheared.h5")}}), scene);
-  sheared.open(scene, st, nlohmann::json::object());
+  sheared.open(scene, st, nlohmann::json::object(), false);
   CHECK(sheared.interval() == 1000000);
 }

@@ -276,8 +276,8 @@ TEST_CASE("ibm: fluid and particle momentum are conserved (sub-stepped DEM, movi
   auto total = [&] {
     const auto& h = f.held()[0];
     const double meff = s.mass[0] - h.alpha;
-    Eigen::Vector3d pending = h.beta * (s.v[0] - h.v_ref) * c.dt;
-    return Eigen::Vector3d(f.fluid_momentum() + meff * s.v[0] - f.owed_momentum() - pending);
+    // end_step has recorded what the particle received through beta since the lattice step
+    return Eigen::Vector3d(f.fluid_momentum() + meff * s.v[0] - f.owed_momentum());
   };
   const double m_alpha = s.mass[0] - s.mass[0] / 3.0;
   const Eigen::Vector3d P0 = m_alpha * s.v[0];
@@ -327,7 +327,7 @@ TEST_CASE("ibm: momentum is conserved with the shared (total) hand-back, two mov
     Eigen::Vector3d P = f.fluid_momentum() - f.owed_momentum();
     for (std::size_t i = 0; i < s.size(); ++i) {
       const auto& h = f.held()[i];
-      P += (s.mass[i] - h.alpha) * s.v[i] - h.beta * (s.v[i] - h.v_ref) * c.dt;
+      P += (s.mass[i] - h.alpha) * s.v[i];  // end_step has recorded the momentum received through beta
     }
     return P;
   };

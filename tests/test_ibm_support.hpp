@@ -1,8 +1,10 @@
 #pragma once
 // Helpers of the immersed-boundary tests: build an `lbm_ibm` FlowModel directly from parameters and
-// step it with (or without) the semi-implicit update of physics.md §3 in the loop.
+// step it with (or without) the semi-implicit update (docs/integrators.md) in the loop, in the order
+// of the step contract (docs/design.md): begin_step, forces, update, end_step.
 #include "agg_test_support.hpp"
 #include "modules/flow/lbm/ibm/lbm_ibm_flow.hpp"
+#include "modules/integrators/semi_implicit.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -35,8 +37,19 @@ inline double force_density_si(double g, double res, double tau) {
   return g * 1000.0 * dx / (dt * dt);
 }
 
+/// The semi-implicit integrator whose velocity forecast the coupling asks for.
+inline const Integrator& semi_implicit() {
+  static const modules::SemiImplicit integ = [] {
+    ParamDecl d;
+    modules::SemiImplicit::declare(d);
+    return modules::SemiImplicit(aggtest::make_params(d, {}, "integrator"), Scene{});
+  }();
+  return integ;
+}
+
 inline Scene ibm_scene(double gdot, double dt_dem = 0.0) {
   Scene s;
+  s.integrator = &semi_implicit();
   s.physics.shear_rate = gdot;
   s.dt = dt_dem;
   s.threads = 1;
@@ -47,6 +60,7 @@ inline Scene ibm_scene(double gdot, double dt_dem = 0.0) {
 inline void dem_step(FlowModel& f, ParticleState& s, Clock& c, bool integrate) {
   ForceAccumulator acc;
   acc.reset(s.size());
+  f.begin_step(s, c);
   f.add_forces(s, acc, c);
   if (integrate)
     for (std::size_t i = 0; i < s.size(); ++i) {
@@ -60,6 +74,7 @@ inline void dem_step(FlowModel& f, ParticleState& s, Clock& c, bool integrate) {
     }
   ++c.step;
   c.time += c.dt;
+  f.end_step(s, c);
 }
 
 }  // namespace aggflow::test_ibm

@@ -231,7 +231,7 @@ TEST_CASE("normal laws: Newton's third law and zero net force on random configur
     History hist(0, pairs.size());
     for (InteractionModel* m : std::initializer_list<InteractionModel*>{&vdw, &born}) {
       ForceAccumulator acc = zero_acc(s.size());
-      m->add_forces(s, PairView{pairs, hist.h}, acc, Clock{});
+      m->add_forces(s, PairView{pairs, hist.h, &hist.h}, acc, Clock{});
       Eigen::Vector3d sum = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
       double fscale = 0.0;
       for (std::size_t k = 0; k < s.size(); ++k) {
@@ -248,8 +248,8 @@ TEST_CASE("normal laws: Newton's third law and zero net force on random configur
     ParticleState two = make_state({x[0], x[1]});
     const std::vector<Pair> one{{0, 1}};
     ForceAccumulator acc = zero_acc(2);
-    vdw.add_forces(two, PairView{one, hist.h}, acc, Clock{});
-    born.add_forces(two, PairView{one, hist.h}, acc, Clock{});
+    vdw.add_forces(two, PairView{one, hist.h, &hist.h}, acc, Clock{});
+    born.add_forces(two, PairView{one, hist.h, &hist.h}, acc, Clock{});
     CHECK((acc.gamma[0] + acc.gamma[1]).norm() == 0.0);
     const Eigen::Vector3d n = (x[1] - x[0]).normalized();
     CHECK(acc.gamma[1].cross(n).norm() < 1e-12 * acc.gamma[1].norm());
@@ -263,6 +263,15 @@ TEST_CASE("normal laws: Newton's third law and zero net force on random configur
 // Tangential springs
 
 namespace {
+
+/// One explicit step of a model outside the System: the history advanced in place, then committed
+/// (the System does the same with a separate trial history).
+void advance_step(InteractionModel& m, const ParticleState& s, const std::vector<Pair>& pairs, ContactHistory& h,
+                  ForceAccumulator& acc, const Clock& c) {
+  Tally t;
+  m.add_forces(s, PairView{pairs, h, &h, &t}, acc, c);
+  m.commit(s, PairView{pairs, h}, t, c);
+}
 
 constexpr double kEqGap = 0.482e-9;
 
@@ -285,7 +294,7 @@ struct SpringPair {
   }
   void step() {
     acc = zero_acc(s.size());
-    model.add_forces(s, PairView{pairs, hist.h}, acc, clock);
+    advance_step(model, s, pairs, hist.h, acc, clock);
     clock.step++;
     clock.time += clock.dt;
   }
@@ -469,7 +478,7 @@ TEST_CASE("tangential spring: momentum and angular momentum balance on random co
     Clock c;
     c.dt = 1e-9;
     ForceAccumulator acc = zero_acc(s.size());
-    model.add_forces(s, PairView{pairs, hist.h}, acc, c);  // creates the springs
+    advance_step(model, s, pairs, hist.h, acc, c);  // creates the springs
     CHECK(model.bonded() >= 9);
     for (std::size_t k = 0; k < s.size(); ++k) {
       s.v[k] = Eigen::Vector3d(U(g), U(g), U(g)) * 0.2;
@@ -478,7 +487,7 @@ TEST_CASE("tangential spring: momentum and angular momentum balance on random co
     for (int st = 0; st < 20; ++st) {
       for (std::size_t k = 0; k < s.size(); ++k) s.x[k] += 0.01 * c.dt * s.v[k];  // small moves: stay bonded
       acc = zero_acc(s.size());
-      model.add_forces(s, PairView{pairs, hist.h}, acc, c);
+      advance_step(model, s, pairs, hist.h, acc, c);
     }
     auto [fnet, lnet] = net(s, acc);
     double fscale = 0.0;
@@ -504,7 +513,7 @@ TEST_CASE("tangential spring: unequal radii keep the balances and the rigid-rota
   Clock c;
   c.dt = 1e-9;
   ForceAccumulator acc = zero_acc(2);
-  model.add_forces(s, PairView{pairs, hist.h}, acc, c);
+  advance_step(model, s, pairs, hist.h, acc, c);
   REQUIRE(model.bonded() == 1);
   // Rigid rotation about a random point: unloaded.
   const Eigen::Vector3d Omega = 3e5 * random_unit(g), xc(U(g) * 1e-6, 0, 0);
@@ -513,7 +522,7 @@ TEST_CASE("tangential spring: unequal radii keep the balances and the rigid-rota
     s.omega[a] = Omega;
   }
   acc = zero_acc(2);
-  model.add_forces(s, PairView{pairs, hist.h}, acc, c);
+  advance_step(model, s, pairs, hist.h, acc, c);
   CHECK(acc.gamma[1].norm() < 1e-25);
   CHECK(acc.gamma_rot[0].norm() < 1e-30);
   // Random motion: loaded, and the balances hold about the origin.
@@ -523,7 +532,7 @@ TEST_CASE("tangential spring: unequal radii keep the balances and the rigid-rota
       s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
     }
     acc = zero_acc(2);
-    model.add_forces(s, PairView{pairs, hist.h}, acc, c);
+    advance_step(model, s, pairs, hist.h, acc, c);
   }
   auto [fnet, lnet] = net(s, acc);
   REQUIRE(acc.gamma[1].norm() > 1e-13);

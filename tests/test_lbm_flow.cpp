@@ -87,7 +87,7 @@ TEST_CASE("lbm: NaN in the populations stops the run with a NumericalError", "[l
   ForceAccumulator acc;
   Clock c;
   auto msg = what_of([&] {
-    for (int k = 0; k < 10; ++k) f.add_forces(ParticleState{}, acc, c);
+    for (int k = 0; k < 10; ++k) f.begin_step(ParticleState{}, c);
   });
   CHECK_THAT(msg, Catch::Contains("NaN"));
   CHECK(f.solver().steps() == 5);  // stopped at the first check
@@ -101,7 +101,7 @@ TEST_CASE("lbm: FlowModel Couette validation block and units in the summary", "[
   f.setup(sc, ParticleState{});
   ForceAccumulator acc;
   Clock c;
-  for (int k = 0; k < 12000; ++k) f.add_forces(ParticleState{}, acc, c);
+  for (int k = 0; k < 12000; ++k) f.begin_step(ParticleState{}, c);
   nlohmann::json j;
   f.summary(j);
   INFO(j.dump(1));
@@ -122,7 +122,7 @@ TEST_CASE("lbm: sub-cycling advances the lattice every k-th DEM step", "[lbm]") 
   CHECK(f.units().substeps == 4);
   ForceAccumulator acc;
   Clock c;
-  for (int k = 0; k < 9; ++k) f.add_forces(ParticleState{}, acc, c);
+  for (int k = 0; k < 9; ++k) f.begin_step(ParticleState{}, c);
   CHECK(f.solver().steps() == 3);
 }
 
@@ -132,9 +132,10 @@ TEST_CASE("lbm: field output in HDF5 with an XDMF temporal collection, on a sub-
   auto sc = make_scene(0.0, 265.0, "aggflow_test_lbm_fields");
   LbmFlow f(p, sc);
   f.setup(sc, ParticleState{});
+  f.open_files(false);
   ForceAccumulator acc;
   Clock c;
-  for (int k = 0; k < 30; ++k) f.add_forces(ParticleState{}, acc, c);
+  for (int k = 0; k < 30; ++k) f.begin_step(ParticleState{}, c);
   f.finish();
   std::ifstream x(sc.out_dir / "fluid.xdmf");
   std::stringstream ss;

@@ -170,8 +170,10 @@ TEST_CASE("perf: the spring update without trig agrees with the Rodrigues/sincos
       const Eigen::Vector3d xj = xi + (ri + rj + gap) * n;
       if (step % 7 == 3) vj += rvec(0.5);  // large sliding increments: drives the caps
       spring::Load ln, lo;
-      bool cn = false, co = false;
-      const bool bn = spring::update(row_new, xi, xj, ri, rj, vi, vj, wi, wj, dt, st, ln, &cn);
+      unsigned change = spring::kNone;
+      bool co = false;
+      const bool bn = spring::update<true>(row_new, row_new, xi, xj, ri, rj, vi, vj, wi, wj, dt, st, ln, &change);
+      const bool cn = change == spring::kCapped;
       const bool bo = legacy::spring_update(row_old, xi, xj, ri, rj, vi, vj, wi, wj, dt, st, lo, &co);
       REQUIRE(bn == bo);
       if (!bn) continue;

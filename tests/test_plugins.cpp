@@ -2,6 +2,7 @@
 #include "aggflow/plugin.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 using namespace aggflow;
 using Catch::Matchers::Contains;
@@ -36,8 +37,8 @@ TEST_CASE("a well-formed plugin registers its components with its origin", "[plu
 
 TEST_CASE("a wrong ABI version is refused with both values", "[plugins]") {
   auto m = refusal(plugin("test_wrong_abi_plugin"));
-  CHECK_THAT(m, Contains("plugin ABI 999"));
-  CHECK_THAT(m, Contains("this aggflow has ABI 1"));
+  CHECK_THAT(m, Contains(fmt::format("plugin ABI {}", AGGFLOW_ABI_VERSION + 998)));
+  CHECK_THAT(m, Contains(fmt::format("this aggflow has ABI {}", AGGFLOW_ABI_VERSION)));
 }
 
 TEST_CASE("a wrong build id is refused with both values", "[plugins]") {

@@ -84,6 +84,12 @@ struct Loop {
     sim.step();  // the pair is in contact: the spring is created unloaded
     REQUIRE(spring->bonded() == 1);
   }
+  /// One step in which the springs see the particles' velocities while the particles are held where
+  /// they are: an evaluation at the current state, committed without the integrator's update.
+  void see_one_step() {
+    sim.system().evaluate(sim.state(), sim.forces(), sim.clock());
+    sim.system().commit(sim.clock().dt);
+  }
   const double* row() { return sim.history().row(0) + spring->history_offset(); }
   Eigen::Vector3d xi_s() { return Eigen::Map<const Eigen::Vector3d>(row() + modules::spring::kSlide); }
   Eigen::Vector3d xi_b() { return Eigen::Map<const Eigen::Vector3d>(row() + modules::spring::kBend); }
@@ -106,7 +112,7 @@ TEST_CASE("tangential spring, full loop: a tangentially displaced pair relaxes b
   // velocity in place would carry the particle out of the well before the drag stops it.
   L.sim.state().x[1] += delta * t;
   L.sim.state().v[1] = (delta / dt) * t;
-  L.sim.compute_forces();
+  L.see_one_step();
   L.sim.state().v[1].setZero();
   const double xi0 = L.xi_s().norm();
   REQUIRE(xi0 == Approx(delta).epsilon(1e-3));
@@ -137,7 +143,7 @@ TEST_CASE("tangential spring, full loop: a counter-rotated pair relaxes back", "
   const double w = 2.5e5;
   L.sim.state().omega[0] = w * e;
   L.sim.state().omega[1] = -w * e;
-  L.sim.compute_forces();  // the spring sees one step of counter-rotation; then released at rest
+  L.see_one_step();  // the spring sees one step of counter-rotation; then released at rest
   L.sim.state().omega[0].setZero();
   L.sim.state().omega[1].setZero();
   const double xb0 = L.xi_b().norm();

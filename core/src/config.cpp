@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -49,6 +51,13 @@ const KernelSchema& KernelSchema::get() {
     k.run.real_optional("sample_interval_s", "s", "time between samples (overrides sample_interval_strain)").positive();
     k.run.real("progress_interval_s", 5.0, "s", "wall time between progress lines (0: none)").non_negative();
     k.run.integer("check_interval", 1, "steps between NaN/validity checks of the particle state").min(1);
+    k.run.real("checkpoint_interval_strain", 1.0, "1",
+               "strain between checkpoints (OUT/checkpoint.h5, for `aggflow resume`); 0: only on SIGINT/SIGTERM "
+               "(docs/checkpoint.md)")
+        .non_negative();
+    k.run.real_optional("checkpoint_interval_s", "s", "simulated time between checkpoints (overrides "
+                                                      "checkpoint_interval_strain)")
+        .positive();
     k.run.integer("seed", 1, "seed of the run's random numbers (generators declare their own)").min(0);
 
     k.neighbors.real("skin_rel", 0.05, "1", "Verlet skin as a fraction of Rp").positive();
@@ -373,6 +382,8 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
   dec.file = name;
   RunConfig cfg;
   cfg.file = name;
+  cfg.overrides = opt.overrides;
+  cfg.extra_plugins = opt.extra_plugins;
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ConfigError(fmt::format("{}:1:1", name), "a run config must be a YAML map of blocks");
   dec.check_duplicates(root, "");
@@ -473,7 +484,10 @@ RunConfig load_config(const std::string& file, const LoadOptions& opt, Registrie
   } catch (const YAML::BadFile&) {
     throw ConfigError(file + ":1:1", "cannot read the config file");
   }
-  return load_impl(root, file, opt, reg);
+  RunConfig cfg = load_impl(root, file, opt, reg);
+  std::ifstream in(file, std::ios::binary);
+  cfg.source_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return cfg;
 }
 
 RunConfig load_config_string(const std::string& yaml, const std::string& name, const LoadOptions& opt, Registries& reg) {
@@ -483,7 +497,9 @@ RunConfig load_config_string(const std::string& yaml, const std::string& name, c
   } catch (const YAML::ParserException& e) {
     throw ConfigError(fmt::format("{}:{}:{}", name, e.mark.line + 1, e.mark.column + 1), "YAML syntax error: " + e.msg);
   }
-  return load_impl(root, name, opt, reg);
+  RunConfig cfg = load_impl(root, name, opt, reg);
+  cfg.source_text = yaml;
+  return cfg;
 }
 
 }  // namespace aggflow

@@ -2,6 +2,8 @@
 
 #include "aggflow/particles.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -37,21 +39,63 @@ void NeighborList::configure(double cutoff_gap, double skin) {
   x_at_build_.clear();
 }
 
+bool NeighborList::covers(const ParticleState& s) const {
+  if (x_at_build_.size() != s.size()) return false;
+  // Valid while no particle moved more than half the skin (then no pair can have crossed from
+  // beyond cutoff + skin to within cutoff).
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if ((s.x[i] - x_at_build_[i]).squaredNorm() > limit2) return false;
+  return true;
+}
+
 bool NeighborList::update(const ParticleState& s, ContactHistory& history, bool force) {
-  bool need = force || x_at_build_.size() != s.size();
-  if (!need) {
-    // Rebuild only when some particle moved more than half the skin (then no pair can have crossed
-    // from beyond cutoff+skin to within cutoff).
-    const double limit2 = 0.25 * skin_ * skin_;
-    for (std::size_t i = 0; i < s.size() && !need; ++i) need = (s.x[i] - x_at_build_[i]).squaredNorm() > limit2;
-  }
-  if (!need) return false;
+  if (!force && covers(s)) return false;
   std::vector<Pair> old = std::move(pairs_);
   build(s);
   history.remap(old, pairs_);
   x_at_build_ = s.x;
   ++rebuilds_;
   return true;
+}
+
+void ContactHistory::save(const StateArchive::Scope& a) const {
+  a.put_int("width", static_cast<std::int64_t>(width_));
+  a.put("rows", data_);
+}
+
+void ContactHistory::restore(const StateArchive::Scope& a) {
+  if (a.integer("width") != static_cast<std::int64_t>(width_))
+    throw CheckpointError(fmt::format("checkpoint: contact history of width {}, this run keeps {} per pair",
+                                      a.integer("width"), width_));
+  const auto& rows = a.doubles("rows");
+  if (width_ > 0 && rows.size() % width_ != 0) throw CheckpointError("checkpoint: contact history rows are incomplete");
+  data_ = rows;
+}
+
+void NeighborList::save(const StateArchive::Scope& a) const {
+  std::vector<std::int64_t> p(2 * pairs_.size());
+  for (std::size_t k = 0; k < pairs_.size(); ++k) p[2 * k] = pairs_[k].i, p[2 * k + 1] = pairs_[k].j;
+  a.put("pairs", std::move(p));
+  a.put("x_at_build", x_at_build_);
+  a.put_int("rebuilds", static_cast<std::int64_t>(rebuilds_));
+}
+
+void NeighborList::restore(const StateArchive::Scope& a, std::size_t n) {
+  const auto& p = a.ints("pairs");
+  if (p.size() % 2 != 0) throw CheckpointError("checkpoint: the neighbour list is incomplete");
+  std::vector<Pair> pairs(p.size() / 2);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto i = p[2 * k], j = p[2 * k + 1];
+    if (i < 0 || j <= i || static_cast<std::size_t>(j) >= n)
+      throw CheckpointError(fmt::format("checkpoint: neighbour pair ({}, {}) does not fit {} particles", i, j, n));
+    pairs[k] = {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)};
+  }
+  auto x = a.vectors("x_at_build");
+  if (!x.empty() && x.size() != n) throw CheckpointError("checkpoint: the neighbour list was built for another particle count");
+  pairs_ = std::move(pairs);
+  x_at_build_ = std::move(x);
+  rebuilds_ = static_cast<std::size_t>(a.integer("rebuilds"));
 }
 
 void NeighborList::build(const ParticleState& s) {

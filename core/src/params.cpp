@@ -86,6 +86,12 @@ ParamDecl::Entry ParamDecl::add(ParamSpec s) {
   return Entry(specs_.back());
 }
 
+const ParamSpec* ParamDecl::with_role(ParamRole r) const {
+  for (const auto& sp : specs_)
+    if (sp.role == r) return &sp;
+  return nullptr;
+}
+
 const ParamSpec* ParamDecl::find(const std::string& name) const {
   for (const auto& s : specs_)
     if (s.name == name) return &s;

@@ -47,8 +47,18 @@ double bisect(F&& f, double a, double b) {
 }  // namespace
 
 double Scene::contact_distance(double ri, double rj) const {
+  if (interactions.empty()) return ri + rj;
+  if (auto r = find_contact_distance(ri, rj)) return *r;
   const double rsum = ri + rj;
-  if (interactions.empty()) return rsum;
+  throw ConfigError("<interactions>", fmt::format(
+      "the configured interactions have no equilibrium separation (no zero crossing of the normal force from "
+      "repulsive to attractive at surface gaps between {:g} m and {:g} m); a cohesive potential needs a repulsive "
+      "wall, e.g. born_repulsion", 1e-7 * 0.5 * rsum, std::max(cutoff_gap(ri, rj), 1e-3 * rsum)));
+}
+
+std::optional<double> Scene::find_contact_distance(double ri, double rj) const {
+  const double rsum = ri + rj;
+  if (interactions.empty()) return std::nullopt;
   const double gmax = std::max(cutoff_gap(ri, rj), 1e-3 * rsum);
   const double gmin = 1e-7 * 0.5 * rsum;
   const int n = 4000;
@@ -60,16 +70,14 @@ double Scene::contact_distance(double ri, double rj) const {
     if (f_prev > 0.0 && f <= 0.0) return rsum + bisect(force_at_gap, g_prev, g);
     g_prev = g, f_prev = f;
   }
-  throw ConfigError("<interactions>", fmt::format(
-      "the configured interactions have no equilibrium separation (no zero crossing of the normal force from "
-      "repulsive to attractive at surface gaps between {:g} m and {:g} m); a cohesive potential needs a repulsive "
-      "wall, e.g. born_repulsion", gmin, gmax));
+  return std::nullopt;
 }
 
 double Scene::max_attraction(double ri, double rj) const {
-  if (interactions.empty()) return 0.0;
+  const auto r0 = find_contact_distance(ri, rj);
+  if (!r0) return 0.0;
   const double rsum = ri + rj;
-  const double g0 = contact_distance(ri, rj) - rsum;
+  const double g0 = *r0 - rsum;
   const double gmax = std::max(cutoff_gap(ri, rj), 2.0 * g0);
   const int n = 4000;
   double best = 0.0, best_g = g0;

@@ -1,5 +1,7 @@
 #include "modules/integrators/semi_implicit.hpp"
 
+#include "aggflow/system.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
@@ -32,7 +34,7 @@ constexpr double w0(SemiImplicit::PositionUpdate u) {
 }
 
 template <SemiImplicit::PositionUpdate U>
-void advance(ParticleState& s, const ForceAccumulator& acc, double dt) {
+void update(ParticleState& s, const ForceAccumulator& acc, double dt) {
   constexpr double a1 = w1(U), a0 = w0(U);
   const std::size_t n = s.size();
   // Plain arrays and one division per particle and motion (the divisions dominated this loop).
@@ -43,7 +45,7 @@ void advance(ParticleState& s, const ForceAccumulator& acc, double dt) {
   const double* inertia = s.inertia.data();
   const double inv_dt = 1.0 / dt, a1dt = a1 * dt, a0dt = a0 * dt;
   for (std::size_t i = 0; i < n; ++i) {
-    // physics.md §3, eq. 7: v(t+dt) = [(m - alpha)/dt v(t) + gamma] / [(m - alpha)/dt - beta].
+    // The reference study's eq. 7 (docs/integrators.md): v(t+dt) = [(m - alpha)/dt v(t) + gamma] / [(m - alpha)/dt - beta].
     const double mt = (mass[i] - acc.alpha[i]) * inv_dt;
     const Eigen::Vector3d v0 = v[i];
     const Eigen::Vector3d v1 = (mt * v0 + acc.gamma[i]) * (1.0 / (mt - acc.beta[i]));
@@ -58,11 +60,33 @@ void advance(ParticleState& s, const ForceAccumulator& acc, double dt) {
 }
 }  // namespace
 
-void SemiImplicit::step(ParticleState& s, const ForceAccumulator& acc, double dt) {
+double SemiImplicit::advance(System& sys) {
+  const double dt = sys.clock().dt;
+  ForceAccumulator& acc = sys.forces();
+  sys.evaluate(sys.state(), acc, sys.clock());
+  step(sys.state(), acc, dt);
+  sys.commit(dt);
+  return dt;
+}
+
+Eigen::Vector3d SemiImplicit::mean_velocity(double m_eff, const Eigen::Vector3d& v0, const Eigen::Vector3d& gamma,
+                                            double beta, double dt, long long steps) const {
+  // Mean of v_k over k = 1..n of v_k = (mt v_{k-1} + gamma) / (mt - beta), gamma and beta constant:
+  // v_k = v_inf + (v0 - v_inf) q^k with q = mt / (mt - beta), v_inf = gamma / -beta.
+  const double mt = std::max(0.0, m_eff) / dt;
+  if (!(beta < 0)) return v0;
+  const Eigen::Vector3d vinf = gamma / (-beta);
+  const double q = mt / (mt - beta);
+  const double n = static_cast<double>(std::max<long long>(1, steps));
+  const double f = q >= 1.0 ? 1.0 : (q <= 0.0 ? 0.0 : q * (1.0 - std::pow(q, n)) / ((1.0 - q) * n));
+  return vinf + (v0 - vinf) * f;
+}
+
+void SemiImplicit::step(ParticleState& s, const ForceAccumulator& acc, double dt) const {
   switch (update_) {
-    case PositionUpdate::Study: advance<PositionUpdate::Study>(s, acc, dt); break;
-    case PositionUpdate::Trapezoidal: advance<PositionUpdate::Trapezoidal>(s, acc, dt); break;
-    case PositionUpdate::Euler: advance<PositionUpdate::Euler>(s, acc, dt); break;
+    case PositionUpdate::Study: update<PositionUpdate::Study>(s, acc, dt); break;
+    case PositionUpdate::Trapezoidal: update<PositionUpdate::Trapezoidal>(s, acc, dt); break;
+    case PositionUpdate::Euler: update<PositionUpdate::Euler>(s, acc, dt); break;
   }
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// The study's semi-implicit integrator (physics.md §3, docs/integrators.md): velocities implicit in
+// The study's semi-implicit integrator (the reference study's eqs. 7-8,
+// docs/integrators.md): velocities implicit in
 // the linear force form, positions from one of three updates.
 
 #include "aggflow/components.hpp"
@@ -11,7 +12,13 @@ class SemiImplicit final : public Integrator {
   enum class PositionUpdate { Study, Trapezoidal, Euler };
   static void declare(ParamDecl& d);
   SemiImplicit(const Params& p, const Scene& s);
-  void step(ParticleState& s, const ForceAccumulator& acc, double dt) override;
+  /// One evaluation at the accepted state, the linear update, one commit (docs/design.md).
+  double advance(System& sys) override;
+  /// The velocity update's own forecast over `steps` steps (the IBM forces the fluid with it).
+  Eigen::Vector3d mean_velocity(double m_eff, const Eigen::Vector3d& v0, const Eigen::Vector3d& gamma, double beta,
+                                double dt, long long steps) const override;
+  /// The update of the velocities and positions from an accumulator (tests, benchmarks).
+  void step(ParticleState& s, const ForceAccumulator& acc, double dt) const;
   double max_stable_dt(const StabilityInput& in, std::string& why) const override;
 
   /// Spectral radius of one step of the scheme for a damped oscillator (mass m, drag c, stiffness k).

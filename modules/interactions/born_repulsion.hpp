@@ -4,8 +4,8 @@
 
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
-#include "modules/interactions/central_law.hpp"
-#include "modules/interactions/pair_geometry.hpp"
+#include "aggflow/central_law.hpp"
+#include "aggflow/pair_geometry.hpp"
 
 #include <spdlog/logger.h>
 

@@ -7,7 +7,7 @@
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
 
-#include "modules/interactions/pair_geometry.hpp"
+#include "aggflow/pair_geometry.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -70,8 +70,14 @@ inline bool cap(Eigen::Vector3d& xi, double d) {
   return true;
 }
 
-/// One step of one pair (docs/interactions.md eqs. 7-11). `h` is the pair's history row (kWidth
-/// doubles). Returns false (and clears the row) when the pair is not bonded.
+/// What one pair's update did (events and diagnostics).
+enum Change : unsigned { kNone = 0, kFormed = 1, kBroken = 2, kCapped = 4 };
+
+/// One pair (docs/interactions.md eqs. 7-11). `in` is the pair's history row at the start of the
+/// step (kWidth doubles; `out` may be the same row: everything is read before anything is written). With `Advance`, the springs are carried with the pair and incremented over
+/// dt with the pair's velocities, and the row this leaves is written to `out` (every column); else
+/// the loads are those of the springs in `in` as given, turned into the current tangent plane, and
+/// nothing is written. Returns false when the pair is not bonded (no load).
 ///
 /// Written for speed (docs/benchmarks-dem.md), the same arithmetic as the textbook sequence
 /// "rotate_between, rotate_about, project, increment, cap" up to round-off
@@ -80,23 +86,29 @@ inline bool cap(Eigen::Vector3d& xi, double d) {
 /// into the first rotation (exact, see below), so the spin about n needs no projection; cos and
 /// sin of the tiny angle come from polynomials; no square root unless a spring is capped; one
 /// division per pair.
-[[gnu::always_inline]] inline bool update(double* h, const Eigen::Vector3d& xi, const Eigen::Vector3d& xj, double ri,
-                                          double rj, const Eigen::Vector3d& vi, const Eigen::Vector3d& vj,
-                                          const Eigen::Vector3d& wi, const Eigen::Vector3d& wj, double dt,
-                                          const Settings& st, Load& out, bool* capped = nullptr) {
+template <bool Advance>
+[[gnu::always_inline]] inline bool update(const double* in, double* out, const Eigen::Vector3d& xi,
+                                          const Eigen::Vector3d& xj, double ri, double rj, const Eigen::Vector3d& vi,
+                                          const Eigen::Vector3d& vj, const Eigen::Vector3d& wi,
+                                          const Eigen::Vector3d& wj, double dt, const Settings& st, Load& load,
+                                          unsigned* change = nullptr) {
   const Eigen::Vector3d d = xj - xi;
   const double r2 = d.squaredNorm();
   const double rsum = ri + rj;
   if (pair::surely_beyond(r2, rsum + st.bond_gap) || std::sqrt(r2) - ri - rj >= st.bond_gap) {
-    for (std::size_t k = 0; k < kWidth; ++k) h[k] = 0.0;  // separated: the spring is removed
+    if constexpr (Advance) {
+      if (change && in[kBonded] != 0.0) *change = kBroken;
+      for (std::size_t k = 0; k < kWidth; ++k) out[k] = 0.0;  // separated: the spring is removed
+    }
     return false;
   }
+  if (!Advance && in[kBonded] == 0.0) return false;  // a spring exists only once a step created it
   const double r = std::sqrt(r2);
   // One division for 1/r and 1/(ri + rj) (divisions and the square root are the latency of this
   // kernel): t = 1/(r (ri + rj)).
   const double t = 1.0 / (r * rsum);
   const Eigen::Vector3d n = (rsum * t) * d;
-  Eigen::Map<Eigen::Vector3d> xs(h + kSlide), xb(h + kBend), n_prev(h + kNormal);
+  Eigen::Vector3d xs(in[kSlide], in[kSlide + 1], in[kSlide + 2]), xb(in[kBend], in[kBend + 1], in[kBend + 2]);
   // Contact point c on the axis, dividing r in the ratio of the radii (the midpoint for equal
   // spheres): lever arms a_i + a_j = r, so that a rigid-body motion leaves the contact points
   // together and the torques balance the moment of the pair force exactly (eq. 9).
@@ -104,15 +116,15 @@ inline bool cap(Eigen::Vector3d& xi, double d) {
   const double a_i = r_over_rsum * ri, a_j = r_over_rsum * rj;
   const double lever_b = st.bending_lever_rel * 0.5 * rsum;
   const double d_max = st.d_max_rel * rsum;
-  if (h[kBonded] == 0.0) {
+  if (in[kBonded] == 0.0) {
     // New contact: a spring is created unloaded.
     xs.setZero();
     xb.setZero();
-    h[kBonded] = 1.0;
+    if (change) *change = kFormed;
   } else {
     // Carry the springs with the pair: the turn of the axis with a projection onto the tangent
     // plane (removes round-off off the plane), then the pair's mean spin about the axis (eq. 10).
-    const Eigen::Vector3d n0 = n_prev;
+    const Eigen::Vector3d n0(in[kNormal], in[kNormal + 1], in[kNormal + 2]);
     const double cb = n0.dot(n);
     Eigen::Vector3d s1, b1;
     if (cb > -1.0 + 1e-12) {  // (the pair axis cannot flip within one step)
@@ -131,33 +143,38 @@ inline bool cap(Eigen::Vector3d& xi, double d) {
       s1 = xs - n * n.dot(xs);
       b1 = xb - n * n.dot(xb);
     }
-    // The pair's mean spin about its axis (Rodrigues about n for a vector normal to n).
-    double c, sn;
-    pair::small_angle_cos_sin(dt * 0.5 * (wi + wj).dot(n), c, sn);
-    s1 = c * s1 + sn * n.cross(s1);
-    b1 = c * b1 + sn * n.cross(b1);
-    // Sliding: relative tangential velocity of the contact points (eq. 7).
-    const Eigen::Vector3d v_rel = (vj - vi) - (a_i * wi + a_j * wj).cross(n);
-    s1 += dt * (v_rel - n * n.dot(v_rel));
-    // Bending: relative rotation of the two particles about axes normal to n (eq. 8).
-    if (st.bending) b1 += (dt * lever_b) * (wj - wi).cross(n);
-    const bool c1 = cap(s1, d_max);
-    const bool c2 = cap(b1, d_max);
-    if (capped) *capped = c1 || c2;
+    if constexpr (Advance) {
+      // The pair's mean spin about its axis (Rodrigues about n for a vector normal to n).
+      double c, sn;
+      pair::small_angle_cos_sin(dt * 0.5 * (wi + wj).dot(n), c, sn);
+      s1 = c * s1 + sn * n.cross(s1);
+      b1 = c * b1 + sn * n.cross(b1);
+      // Sliding: relative tangential velocity of the contact points (eq. 7).
+      const Eigen::Vector3d v_rel = (vj - vi) - (a_i * wi + a_j * wj).cross(n);
+      s1 += dt * (v_rel - n * n.dot(v_rel));
+      // Bending: relative rotation of the two particles about axes normal to n (eq. 8).
+      if (st.bending) b1 += (dt * lever_b) * (wj - wi).cross(n);
+      const bool c1 = cap(s1, d_max);
+      const bool c2 = cap(b1, d_max);
+      if (change && (c1 || c2)) *change = kCapped;
+    }
     xs = s1;
     xb = b1;
   }
-  n_prev = n;
+  if constexpr (Advance) {
+    for (int a = 0; a < 3; ++a) out[kSlide + a] = xs[a], out[kBend + a] = xb[a], out[kNormal + a] = n[a];
+    out[kBonded] = 1.0;
+  }
   // Restoring loads (eqs. 9, 11): F_j = -k_t xi_s, F_i = -F_j; torques of F about the contact point;
   // the bending moment is a couple (T_i = -T_j), so it adds no force and no net torque.
-  out.f_j = -st.k_t * xs;
+  load.f_j = -st.k_t * xs;
   const Eigen::Vector3d nxs = st.k_t * n.cross(xs);  // n x (-F_j)
-  out.t_i = a_i * nxs;
-  out.t_j = a_j * nxs;
+  load.t_i = a_i * nxs;
+  load.t_j = a_j * nxs;
   if (st.bending) {
     const Eigen::Vector3d m = (st.k_t * lever_b) * n.cross(xb);
-    out.t_i += m;
-    out.t_j -= m;
+    load.t_i += m;
+    load.t_j -= m;
   }
   return true;
 }
@@ -173,7 +190,11 @@ class TangentialSpring final : public InteractionModel {
   double tangential_stiffness() const override { return stiffness_eq_; }
   std::size_t history_width() const override { return spring::kWidth; }
   void bind_history(std::size_t offset) override { offset_ = offset; }
-  void add_forces(const ParticleState& s, PairView pairs, ForceAccumulator& acc, const Clock& c) override;
+  unsigned hooks() const override { return kHookForce | kHookCommit; }
+  void add_forces(const ParticleState& s, const PairView& pairs, ForceAccumulator& acc, const Clock& c) const override;
+  void commit(const ParticleState& s, const PairView& pairs, const Tally& t, const Clock& c) override;
+  void save(const StateArchive::Scope& a) const override;
+  void restore(const StateArchive::Scope& a) override;
   void summary(nlohmann::json& j) const override;
 
   const spring::Settings& settings() const { return st_; }
@@ -185,7 +206,7 @@ class TangentialSpring final : public InteractionModel {
   double stiffness_eq_;
   double radius_ = 0.0;
   std::size_t offset_ = 0;
-  std::size_t bonded_ = 0, capped_steps_ = 0, max_bonded_ = 0;
+  std::size_t bonded_ = 0, capped_steps_ = 0, max_bonded_ = 0;  // of accepted steps
 };
 
 }  // namespace aggflow::modules

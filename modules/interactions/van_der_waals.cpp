@@ -1,6 +1,6 @@
 #include "modules/interactions/van_der_waals.hpp"
 
-#include "modules/interactions/pair_kernel.hpp"
+#include "aggflow/pair_kernel.hpp"
 
 #include <spdlog/spdlog.h>
 

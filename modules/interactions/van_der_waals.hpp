@@ -4,7 +4,7 @@
 
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
-#include "modules/interactions/central_law.hpp"
+#include "aggflow/central_law.hpp"
 
 #include <spdlog/logger.h>
 

@@ -72,6 +72,29 @@ void Morphology::sample(const ParticleState& s, const Clock& c) {
   }
 }
 
+void Morphology::save(const StateArchive::Scope& a) const {
+  a.put("values", std::vector<double>{rp_, df_, rg_, time_, shear_rate_, df_initial_, rg_initial_, t_initial_,
+                                      breakage_time_, df_before_breakage_});
+  a.put("flags", std::vector<std::int64_t>{n_clusters_, samples_, broke_, broken_at_start_});
+  a.put("t_history", t_hist_);
+  a.put("df_history", df_hist_);
+}
+
+void Morphology::restore(const StateArchive::Scope& a) {
+  const auto& v = a.doubles("values", 10);
+  const auto& f = a.ints("flags", 4);
+  const auto& t = a.doubles("t_history");
+  const auto& d = a.doubles("df_history", t.size());
+  rp_ = v[0], df_ = v[1], rg_ = v[2], time_ = v[3], shear_rate_ = v[4];
+  df_initial_ = v[5], rg_initial_ = v[6], t_initial_ = v[7], breakage_time_ = v[8], df_before_breakage_ = v[9];
+  n_clusters_ = static_cast<int>(f[0]);
+  samples_ = f[1];
+  broke_ = f[2] != 0;
+  broken_at_start_ = f[3] != 0;
+  t_hist_ = t;
+  df_hist_ = d;
+}
+
 void Morphology::values(std::vector<double>& row) const {
   row.push_back(df_);
   row.push_back(rg_);

@@ -21,6 +21,8 @@ class Morphology : public Observable {
   std::vector<std::string> columns() const override { return {"df", "rg_m", "n_clusters"}; }
   void values(std::vector<double>& row) const override;
   bool stop_requested() const override { return stop_on_breakage_ && broke_; }
+  void save(const StateArchive::Scope& a) const override;
+  void restore(const StateArchive::Scope& a) override;
   void summary(nlohmann::json& j) const override;
 
   double df() const { return df_; }

@@ -90,7 +90,42 @@ void H5md::Series::append(long long st, double t, const std::int64_t* v, std::si
   value.append(v, n);
 }
 
-void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& resolved_config) {
+H5md::Series H5md::open_series(const h5::Group& g) {
+  Series s;
+  s.step = g.open_dataset("step");
+  s.time = g.open_dataset("time");
+  s.value = g.open_dataset("value");
+  return s;
+}
+
+void H5md::reopen() {
+  h5_ = std::make_unique<h5::File>(filename_, h5::File::Mode::ReadWrite);
+  const auto agg = h5_->open_group("particles/aggregate");
+  pos_ = open_series(agg.open_group("position"));
+  vel_ = open_series(agg.open_group("velocity"));
+  omega_ = open_series(agg.open_group("angular_velocity"));
+  bonds_ = open_series(h5_->open_group("connectivity/aggregate/bonds"));
+  const auto obs = h5_->open_group("observables");
+  df_ = open_series(obs.open_group("df"));
+  rg_ = open_series(obs.open_group("rg"));
+  clusters_ = open_series(obs.open_group("n_clusters"));
+  nbonds_ = open_series(obs.open_group("n_bonds"));
+  if (pos_.step.shape().at(0) != static_cast<std::uint64_t>(frames_))
+    throw CheckpointError(fmt::format("h5md: {} holds {} frames, the checkpoint {}", filename_, pos_.step.shape().at(0),
+                                      frames_));
+}
+
+void H5md::save(const StateArchive::Scope& a) const {
+  a.put("frames", std::vector<std::int64_t>{frames_, last_step_});
+}
+
+void H5md::restore(const StateArchive::Scope& a) {
+  const auto& v = a.ints("frames", 2);
+  frames_ = v[0];
+  last_step_ = v[1];
+}
+
+void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& resolved_config, bool resume) {
   // the kernel's rule for strain intervals (without shear: 100 frames over the run, as the samples)
   interval_ = s.strain_interval_steps(interval_strain_);
   std::filesystem::path p(file_);
@@ -99,6 +134,7 @@ void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& r
   n_ = st.size();
   max_bonds_ = std::max<std::size_t>(1, 6 * n_);  // kissing number 12: at most 6N bonds among equal spheres
   rp_ = st.radius.empty() ? s.physics.particle_radius : st.radius[0];
+  if (resume) return reopen();
   h5_ = std::make_unique<h5::File>(filename_, h5::File::Mode::Create);
   auto& f = *h5_;
 
@@ -196,6 +232,10 @@ void H5md::write(const ParticleState& s, const Clock& c, const PairView& /*pairs
   h5_->flush();  // a crash keeps every frame written so far
   last_step_ = c.step;
   ++frames_;
+}
+
+void H5md::flush() {
+  if (h5_) h5_->flush();
 }
 
 void H5md::finish() {

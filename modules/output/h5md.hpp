@@ -14,9 +14,13 @@ class H5md : public Output {
   static void declare(ParamDecl& d);
   H5md(const Params& p, const Scene& s);
   ~H5md() override;
-  void open(const Scene& s, const ParticleState& st, const nlohmann::json& resolved_config) override;
+  void open(const Scene& s, const ParticleState& st, const nlohmann::json& resolved_config, bool resume) override;
   long long interval() const override { return interval_; }
   void write(const ParticleState& s, const Clock& c, const PairView& pairs) override;
+  std::vector<std::string> files() const override { return {file_}; }
+  void flush() override;
+  void save(const StateArchive::Scope& a) const override;
+  void restore(const StateArchive::Scope& a) override;
   void finish() override;
   void summary(nlohmann::json& j) const override;
 
@@ -30,6 +34,8 @@ class H5md : public Output {
     void append(long long step, double time, const std::int64_t* v, std::size_t n);
   };
   static Series make_series(const h5::Group& g, const std::vector<std::uint64_t>& shape, bool integer);
+  static Series open_series(const h5::Group& g);
+  void reopen();  ///< after a resume: the file is as at the checkpoint; append to it
 
   std::string file_, author_;
   double interval_strain_;

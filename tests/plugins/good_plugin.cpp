@@ -8,8 +8,8 @@ class ConstantPush final : public aggflow::InteractionModel {
   ConstantPush(const aggflow::Params& p, const aggflow::Scene&) : f_(p.real("force_N")) {}
   double cutoff_gap(double, double) const override { return 1e-7; }
   double normal_force(double, double, double) const override { return f_; }
-  void add_forces(const aggflow::ParticleState& s, aggflow::PairView pv, aggflow::ForceAccumulator& acc,
-                  const aggflow::Clock&) override {
+  void add_forces(const aggflow::ParticleState& s, const aggflow::PairView& pv, aggflow::ForceAccumulator& acc,
+                  const aggflow::Clock&) const override {
     for (const auto& p : pv.pairs) {
       Eigen::Vector3d n = (s.x[p.j] - s.x[p.i]).normalized();
       acc.gamma[p.j] += f_ * n;

@@ -1,4 +1,4 @@
-// The aggflow command line (product.md): run, validate, list, sweep, compare.
+// The aggflow command line (docs/composing-runs.md): run, resume, validate, list, sweep, compare.
 
 #include "aggflow/build_info.hpp"
 #include "aggflow/config.hpp"
@@ -15,6 +15,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 namespace fs = std::filesystem;
@@ -24,13 +25,14 @@ namespace {
 
 void on_signal(int) { Simulation::interrupt_flag().store(true); }
 
-std::shared_ptr<spdlog::logger> make_logger(const std::string& level, bool quiet, const fs::path& log_file) {
+std::shared_ptr<spdlog::logger> make_logger(const std::string& level, bool quiet, const fs::path& log_file,
+                                            bool append = false) {
   std::vector<spdlog::sink_ptr> sinks;
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   console->set_level(quiet ? spdlog::level::warn : spdlog::level::from_str(level));
   sinks.push_back(console);
   if (!log_file.empty()) {
-    auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), true);
+    auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), !append);
     file->set_level(spdlog::level::debug);
     sinks.push_back(file);
   }
@@ -51,6 +53,51 @@ int report(const std::exception& e) {
   std::cerr << "aggflow: " << msg << '\n';
   if (auto* ae = dynamic_cast<const Error*>(&e)) return ae->exit_code();
   return 1;
+}
+
+/// Runs a set-up simulation to its end and reports as `aggflow run` does.
+int finish_run(Simulation& sim, const fs::path& out, spdlog::logger& log) {
+  RunResult r = sim.run();
+  log.info("{}: {} steps, strain {:.4g}, wall {:.3g} s{} -> {}", r.status, r.summary["steps"].get<long long>(),
+           r.summary["strain"].get<double>(), r.summary["wall_time_s"].get<double>(),
+           r.summary.value("broke", false) ? " (the aggregate broke)" : "", (out / "summary.json").string());
+  if (r.status == "interrupted") {
+    std::cerr << "aggflow: interrupted; outputs written so far are kept in " << out.string()
+              << "; continue with: aggflow resume " << out.string() << '\n';
+    return 130;
+  }
+  return 0;
+}
+
+/// `aggflow resume OUTDIR` (docs/checkpoint.md): the config, overrides and plugins come from the
+/// checkpoint; a checkpoint that does not fit this build or config is refused (exit 2).
+int resume_command(const fs::path& out, Registries& reg, const std::string& log_level, bool quiet) {
+  const fs::path ckpt = out / Simulation::kCheckpointFile;
+  if (!fs::exists(ckpt)) {
+    std::ifstream in(out / "summary.json");
+    const auto j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_discarded() && (j.value("status", "") == "completed" || j.value("status", "") == "stopped")) {
+      if (!quiet) std::cout << out.string() << ": the run is complete; nothing to resume\n";
+      return 0;
+    }
+    throw CheckpointError(fmt::format("no checkpoint in {} ({} is missing)", out.string(), ckpt.string()));
+  }
+  StateArchive a = StateArchive::read_file(ckpt);
+  auto root = a.root();
+  LoadOptions opt;
+  try {
+    opt.overrides = nlohmann::json::parse(root.text("meta/overrides")).get<std::vector<std::string>>();
+    opt.extra_plugins = nlohmann::json::parse(root.text("meta/plugins")).get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw CheckpointError(fmt::format("{} is corrupt: {}", ckpt.string(), e.what()));
+  }
+  auto log = make_logger(log_level, quiet, out / "run.log", true);
+  load_plugins_from_env(reg);
+  RunConfig cfg = load_config_string(root.text("meta/config_text"), root.text("meta/config_file"), opt, reg);
+  log->info("aggflow {} ({}) | resume {} | config {}", AGGFLOW_VERSION_STRING, kernel_build_id(), out.string(), cfg.file);
+  Simulation sim(cfg, reg, out, log);
+  sim.setup_resume(a);
+  return finish_run(sim, out, *log);
 }
 
 }  // namespace
@@ -78,6 +125,9 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check a config without running it");
   validate->add_option("config", config, "run config (YAML)")->required();
   validate->add_option("--set", sets, "override a config key: dotted.path=value (repeatable)");
+
+  auto* resume = app.add_subcommand("resume", "continue a run from the checkpoint in its output directory");
+  resume->add_option("outdir", out_dir, "the run's output directory (holds checkpoint.h5)")->required();
 
   bool json = false, markdown = false;
   auto* list = app.add_subcommand("list", "list every registered component and its parameters");
@@ -116,6 +166,7 @@ int main(int argc, char** argv) {
       if (log_level != "info") batch_args.global_args.insert(batch_args.global_args.end(), {"--log-level", log_level});
       return *sweep ? sweep_command(batch_args) : compare_command(batch_args);
     }
+    if (*resume) return resume_command(out_dir, reg, log_level, quiet);
     LoadOptions opt;
     opt.overrides = sets;
     opt.extra_plugins = plugins;
@@ -138,15 +189,7 @@ int main(int argc, char** argv) {
     RunConfig cfg = load_config(config, opt, reg);
     log->info("aggflow {} ({}) | config {} | output {}", AGGFLOW_VERSION_STRING, kernel_build_id(), config, out.string());
     Simulation sim(cfg, reg, out, log);
-    RunResult r = sim.run();
-    log->info("{}: {} steps, strain {:.4g}, wall {:.3g} s{} -> {}", r.status, r.summary["steps"].get<long long>(),
-              r.summary["strain"].get<double>(), r.summary["wall_time_s"].get<double>(),
-              r.summary.value("broke", false) ? " (the aggregate broke)" : "", (out / "summary.json").string());
-    if (r.status == "interrupted") {
-      std::cerr << "aggflow: interrupted; outputs written so far are kept in " << out.string() << '\n';
-      return 130;
-    }
-    return 0;
+    return finish_run(sim, out, *log);
   } catch (const std::exception& e) {
     return report(e);
   }

@@ -18,6 +18,7 @@
 #include "aggflow/config.hpp"
 #include "aggflow/registry.hpp"
 #include "aggflow/simulation.hpp"
+#include "modules/integrators/semi_implicit.hpp"
 #include "modules/builtin.hpp"
 
 #include <fmt/format.h>
@@ -207,8 +208,9 @@ void breakdown(int repeats) {
   const ForceAccumulator real = sim->forces();
   ParticleState moving = sim->state();
   auto integ = build(registries().integrators, cfg.integrator, scene);
-  fmt::print("| {} step | {} |\n", cfg.integrator.type,
-             us(time_per_call(repeats, calls, [&] { integ->step(moving, real, clock.dt); })));
+  if (const auto* si = dynamic_cast<const modules::SemiImplicit*>(integ.get()))
+    fmt::print("| {} update | {} |\n", cfg.integrator.type,
+               us(time_per_call(repeats, calls, [&] { si->step(moving, real, clock.dt); })));
   volatile int sink = 0;
   fmt::print("| state check (replica of Simulation::check_state, every step) | {} |\n",
              us(time_per_call(repeats, calls, [&] { check_state_replica(st, pairs, sink); })));

@@ -1,15 +1,21 @@
 #pragma once
-// The component interfaces of the kernel (design.md). The kernel knows particles, pairs, time and
-// configuration; it knows no force law, flow solver or integrator by name.
+// The component interfaces of the kernel (docs/design.md). The kernel knows particles, pairs, time
+// and configuration; it knows no force law, flow solver or integrator by name.
 //
-// One virtual call per component per step: every per-pair or per-particle loop lives inside the
-// component, as a templated kernel over the plain arrays of ParticleState and ForceAccumulator.
-// Each component declares the hooks of the step it needs (`hooks()`); the loop calls only those.
+// One virtual call per component per evaluation: every per-pair or per-particle loop lives inside
+// the component, as a templated kernel over the plain arrays of ParticleState and ForceAccumulator.
+// Each component declares the hooks of the step it needs (`hooks()`); the System calls only those.
+//
+// The step contract (docs/design.md, "The step contract"): evaluating forces at a trial state is
+// pure (const: it changes nothing); state advances only in the explicit calls made once a step is
+// accepted (commit, begin_step/end_step of a flow); every stateful component saves and restores
+// itself (save/restore), which serves rejected steps, checkpoints and resumed runs alike.
 
 #include "aggflow/forces.hpp"
 #include "aggflow/pairs.hpp"
 #include "aggflow/params.hpp"
 #include "aggflow/particles.hpp"
+#include "aggflow/state_archive.hpp"
 
 #include <nlohmann/json.hpp>
 #include <spdlog/logger.h>
@@ -17,20 +23,20 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace aggflow {
 
-/// Hooks of one time step, in the order the loop calls them.
+/// Hooks of one time step, in the order the System calls them.
 enum Hook : unsigned {
-  kHookSetup = 1u << 0,          ///< once, after the initial state exists
-  kHookForce = 1u << 1,          ///< every step: add to the force accumulator
-  kHookPostIntegrate = 1u << 2,  ///< every step, after positions were advanced
-  kHookSample = 1u << 3,         ///< at sampling steps (observables)
-  kHookWrite = 1u << 4,          ///< at output steps (outputs)
-  kHookFinish = 1u << 5,         ///< once at the end (also after an error): flush, close
+  kHookBeginStep = 1u << 0,  ///< flows: once per step before its evaluations (a sub-cycled fluid advances)
+  kHookForce = 1u << 1,      ///< every evaluation: add to the force accumulator (pure)
+  kHookCommit = 1u << 2,     ///< once a step is accepted (interactions: diagnostics; flows: end_step)
+  kHookSample = 1u << 3,     ///< at sampling steps (observables)
+  kHookWrite = 1u << 4,      ///< at output steps (outputs)
 };
 
 /// Where the run stands.
@@ -54,6 +60,7 @@ struct Physics {
 };
 
 class InteractionModel;
+class Integrator;
 
 /// What every component may ask of the scene it is part of. Built by the kernel before the
 /// components; the interactions are attached once they exist.
@@ -66,6 +73,7 @@ class Scene {
   std::filesystem::path out_dir;
   std::filesystem::path config_dir;  ///< directory of the config file: relative paths in it resolve here
   std::vector<InteractionModel*> interactions;
+  const Integrator* integrator = nullptr;  ///< attached once built (a flow may ask it how particles move)
   double dt = 0.0;        ///< DEM time step, s
   double end_time = 0.0;  ///< planned end of the run, s
 
@@ -74,7 +82,10 @@ class Scene {
   /// The equilibrium centre distance of the combined cohesive potential: the outermost zero
   /// crossing of the normal force from repulsive to attractive. Throws when there is none.
   double contact_distance(double ri, double rj) const;
-  /// Largest attractive normal force beyond contact_distance ((Fn)max of physics.md §4), N.
+  /// The same, or nothing when the laws have no cohesive well (a purely repulsive contact).
+  std::optional<double> find_contact_distance(double ri, double rj) const;
+  /// Largest attractive normal force beyond contact_distance ((Fn)max, docs/interactions.md), N;
+  /// 0 without a cohesive well.
   double max_attraction(double ri, double rj) const;
   /// Largest surface gap at which any interaction acts, m.
   double cutoff_gap(double ri, double rj) const;
@@ -86,10 +97,38 @@ class Scene {
   std::vector<std::string> notes;
 };
 
-/// Per-pair and per-particle view handed to interactions: the pair list and the kernel-owned history.
+/// What happened to a pair during an evaluation (an integrator that handles events asks for them).
+struct PairEvent {
+  enum Kind : std::uint8_t { BondFormed, BondBroken, SpringCapped };
+  Kind kind;
+  std::uint32_t i, j;
+};
+
+/// Diagnostic counts of one evaluation of one model (pairs under the overlap guard, bonded pairs,
+/// capped springs, ...); the System hands those of the accepted evaluation to commit().
+struct Tally {
+  std::size_t count[4] = {0, 0, 0, 0};
+};
+
+/// The pairs of an evaluation and their contact history.
 struct PairView {
   const std::vector<Pair>& pairs;
-  ContactHistory& history;
+  const ContactHistory& history;        ///< at the start of the step (the committed history)
+  ContactHistory* next = nullptr;       ///< explicit step: write the history this step leaves (advanced
+                                        ///< over Clock::dt with the trial velocities); nullptr: forces
+                                        ///< of `history` as given (an integrator carrying it as state)
+  Tally* tally = nullptr;               ///< this model's diagnostics (may be null)
+  std::vector<PairEvent>* events = nullptr;  ///< events of this evaluation, when asked for
+};
+
+/// 3x3 blocks of a derivative dF/dx (block row: force on particle `row`, column: position of `col`);
+/// blocks with the same (row, col) add.
+struct JacobianBlocks {
+  struct Block {
+    std::uint32_t row, col;
+    Eigen::Matrix3d m;
+  };
+  std::vector<Block> blocks;
 };
 
 class InteractionModel {
@@ -108,9 +147,25 @@ class InteractionModel {
   /// Called once with the offset of this model's history columns.
   virtual void bind_history(std::size_t /*offset*/) {}
   virtual void setup(const Scene&, const ParticleState&) {}
-  /// One call per step: add the contribution of every pair to the accumulator.
-  virtual void add_forces(const ParticleState& s, PairView pairs, ForceAccumulator& acc, const Clock& c) = 0;
+  /// Add the contribution of every pair at the trial state `s` to the accumulator (one call per
+  /// evaluation). Pure: reads the state and the history it is given, writes only acc and the
+  /// outputs of `pairs` (next, tally, events).
+  virtual void add_forces(const ParticleState& s, const PairView& pairs, ForceAccumulator& acc, const Clock& c) const = 0;
+  /// Analytic dF/dx of this model's pair forces at `s` (history as given), added to `out`. Returns
+  /// false when the model has none (the System then uses coloured finite differences).
+  virtual bool add_position_jacobian(const ParticleState&, const PairView&, JacobianBlocks&) const { return false; }
+  /// A step was accepted: `tally` is what its evaluation counted (kHookCommit).
+  virtual void commit(const ParticleState&, const PairView& /*committed*/, const Tally& /*tally*/, const Clock&) {}
+  /// State that is not contact history (the kernel saves that): diagnostics that the summary reports.
+  virtual void save(const StateArchive::Scope&) const {}
+  virtual void restore(const StateArchive::Scope&) {}
   virtual void summary(nlohmann::json&) const {}
+};
+
+/// Velocities of the particles from the non-hydrodynamic forces and torques on them, for flows that
+/// are a mobility (free draining: one Stokes sphere each; a mobility matrix couples them all).
+struct Motion {
+  std::vector<Eigen::Vector3d> v, omega;
 };
 
 class FlowModel {
@@ -118,9 +173,20 @@ class FlowModel {
   virtual ~FlowModel() = default;
   virtual unsigned hooks() const { return kHookForce; }
   virtual void setup(const Scene&, const ParticleState&) {}
-  /// One call per step: hydrodynamic force and torque (for a resolved fluid: advance the fluid).
-  virtual void add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock& c) = 0;
-  virtual void post_integrate(const ParticleState&, const Clock&) {}
+  /// Once per step, before its evaluations, from the accepted state at the step's start
+  /// (kHookBeginStep): a resolved fluid exchanges momentum with the particles and advances over the
+  /// step (or its sub-cycle). Explicit, like commit: not part of an evaluation.
+  virtual void begin_step(const ParticleState&, const Clock&) {}
+  /// Hydrodynamic force and torque at the trial state in the linear form (kHookForce). Pure.
+  virtual void add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock& c) const = 0;
+  /// The step was accepted; `s` is the state at its end (kHookCommit).
+  virtual void end_step(const ParticleState&, const Clock&) {}
+  /// True when the flow gives velocities from forces (mobility()); integrators without inertia need it.
+  virtual bool has_mobility() const { return false; }
+  /// Velocities at state `s` under the non-hydrodynamic forces F and torques T on the particles:
+  /// v = u(x) + M F (and the rotational blocks). Pure. Only when has_mobility().
+  virtual void mobility(const ParticleState& /*s*/, const std::vector<Eigen::Vector3d>& /*F*/,
+                        const std::vector<Eigen::Vector3d>& /*T*/, Motion& /*out*/) const {}
   /// The undisturbed flow at x, m/s (u = gamma-dot z e_x for the study).
   virtual Eigen::Vector3d undisturbed_velocity(const Eigen::Vector3d& x) const = 0;
   /// Magnitude of the translational drag coefficient of a sphere of radius r, kg/s (0: no drag);
@@ -128,7 +194,16 @@ class FlowModel {
   virtual double drag_coefficient(double /*r*/) const { return 0.0; }
   /// Magnitude of the rotational drag coefficient, kg m^2/s (0: none).
   virtual double rotational_drag_coefficient(double /*r*/) const { return 0.0; }
+  virtual void save(const StateArchive::Scope&) const {}
+  virtual void restore(const StateArchive::Scope&) {}
+  /// Files the flow writes (fields), relative to the output directory: a checkpoint keeps them as
+  /// they were, so that a resumed run continues them without a gap.
+  virtual std::vector<std::string> files() const { return {}; }
+  /// Create the files (or, on `resume`, reopen them for appending: the kernel put them back as they
+  /// were at the checkpoint). Called once the run's outputs are opened, never by validate.
+  virtual void open_files(bool /*resume*/) {}
   virtual void summary(nlohmann::json&) const {}
+  /// Flush and close (also after an error).
   virtual void finish() {}
 };
 
@@ -143,14 +218,28 @@ struct StabilityInput {
   int max_neighbors = 12;      ///< bonds per particle that may act in series
 };
 
+class System;
+
 class Integrator {
  public:
   virtual ~Integrator() = default;
-  virtual unsigned hooks() const { return 0; }
-  /// Advance positions, velocities and angular velocities by dt from the accumulated forces.
-  virtual void step(ParticleState& s, const ForceAccumulator& acc, double dt) = 0;
+  /// Take one step from the System's accepted state: evaluate forces (as often as the method needs,
+  /// at any trial state), then commit the accepted state (System::commit). Returns the step taken, s.
+  virtual double advance(System& sys) = 0;
+  /// True when every step has the configured dt (the loop then counts steps; else it follows time).
+  virtual bool fixed_step() const { return true; }
   /// The largest stable step for these inputs, s, and a one-line statement of the bound.
   virtual double max_stable_dt(const StabilityInput& in, std::string& why) const = 0;
+  /// Mean velocity of one particle over `steps` steps of dt of this update under a constant linear
+  /// force beta v + gamma with effective mass m_eff, starting at v0 (a resolved fluid forces itself
+  /// towards the motion the particles will have: docs/ibm.md). The inertia-free limit by default.
+  virtual Eigen::Vector3d mean_velocity(double /*m_eff*/, const Eigen::Vector3d& v0, const Eigen::Vector3d& gamma,
+                                        double beta, double /*dt*/, long long /*steps*/) const {
+    return beta < 0.0 ? Eigen::Vector3d(gamma / -beta) : v0;
+  }
+  virtual void save(const StateArchive::Scope&) const {}
+  virtual void restore(const StateArchive::Scope&) {}
+  virtual void summary(nlohmann::json&) const {}
 };
 
 /// Everything a generator may use to build the initial configuration.
@@ -173,17 +262,28 @@ class Observable {
   virtual void values(std::vector<double>& row) const { (void)row; }
   /// Ask the loop to stop (e.g. after breakage when the config says so).
   virtual bool stop_requested() const { return false; }
+  /// Running values (averages, histories) that a resumed run needs.
+  virtual void save(const StateArchive::Scope&) const {}
+  virtual void restore(const StateArchive::Scope&) {}
   virtual void summary(nlohmann::json&) const {}
 };
 
 class Output {
  public:
   virtual ~Output() = default;
-  virtual unsigned hooks() const { return kHookWrite | kHookFinish; }
-  virtual void open(const Scene&, const ParticleState&, const nlohmann::json& resolved_config) = 0;
+  virtual unsigned hooks() const { return kHookWrite; }
+  /// Create the output files. `resume`: they exist as they were at the checkpoint (the kernel put
+  /// them back); open them for appending instead.
+  virtual void open(const Scene&, const ParticleState&, const nlohmann::json& resolved_config, bool resume) = 0;
   /// Steps between writes (the loop calls write() when step % interval == 0 and at the end).
   virtual long long interval() const = 0;
   virtual void write(const ParticleState& s, const Clock& c, const PairView& pairs) = 0;
+  /// Files written, relative to the output directory (kept in a checkpoint as they were).
+  virtual std::vector<std::string> files() const = 0;
+  /// Make the files complete on disk now (before a checkpoint copies them).
+  virtual void flush() {}
+  virtual void save(const StateArchive::Scope&) const {}
+  virtual void restore(const StateArchive::Scope&) {}
   /// Flush and close; must leave a readable file also after an error.
   virtual void finish() {}
   virtual void summary(nlohmann::json&) const {}

@@ -30,6 +30,9 @@ struct KernelSchema {
 
 struct RunConfig {
   std::string file;
+  std::string source_text;                 ///< the config as read (a checkpoint carries it)
+  std::vector<std::string> overrides;      ///< --set, in order
+  std::vector<std::string> extra_plugins;  ///< --plugin
   std::vector<std::string> plugins;  ///< as resolved paths
   Params study, particles, fluid, run, neighbors;
   ComponentConfig aggregate, flow, integrator;

@@ -2,6 +2,8 @@
 // Pairs and contact history (design.md: the kernel owns the contact history, keyed by the particle
 // pair, kept across neighbour rebuilds).
 
+#include "aggflow/state_archive.hpp"
+
 #include <Eigen/Core>
 
 #include <cstddef>
@@ -30,6 +32,17 @@ class ContactHistory {
   /// Re-key the rows to a new pair list (old rows of pairs that remain are kept).
   void remap(const std::vector<Pair>& old_pairs, const std::vector<Pair>& new_pairs);
   void resize(std::size_t n_pairs) { data_.assign(n_pairs * width_, 0.0); }
+  /// Rows for n pairs, contents unspecified where the size changes (a trial buffer that the models
+  /// overwrite in full).
+  void resize_rows(std::size_t n_pairs) {
+    if (data_.size() != n_pairs * width_) data_.resize(n_pairs * width_);
+  }
+  std::size_t rows() const { return width_ == 0 ? 0 : data_.size() / width_; }
+  void swap(ContactHistory& o) noexcept { data_.swap(o.data_), std::swap(width_, o.width_); }
+  bool operator==(const ContactHistory& o) const { return width_ == o.width_ && data_ == o.data_; }
+  void save(const StateArchive::Scope& a) const;
+  /// Throws CheckpointError when the archive's width is not this history's.
+  void restore(const StateArchive::Scope& a);
 
  private:
   std::size_t width_ = 0;
@@ -44,6 +57,12 @@ class NeighborList {
   void configure(double cutoff_gap, double skin);
   /// Rebuild if needed; returns true when the list was rebuilt (history remapped).
   bool update(const ParticleState& s, ContactHistory& history, bool force = false);
+  /// True while the list holds every pair that can interact at `s` (no particle has moved more
+  /// than half the skin since the build).
+  bool covers(const ParticleState& s) const;
+  void save(const StateArchive::Scope& a) const;
+  /// Throws CheckpointError when the archive does not fit n particles.
+  void restore(const StateArchive::Scope& a, std::size_t n);
   const std::vector<Pair>& pairs() const { return pairs_; }
   std::size_t rebuilds() const { return rebuilds_; }
   double cutoff_gap() const { return cutoff_gap_; }

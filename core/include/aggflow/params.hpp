@@ -36,6 +36,10 @@ struct SourceMark {
 
 enum class ValueOrigin { Default, Config, Override, Derived };
 
+/// What a parameter is to the rest of the run, declared by its component (the study block looks
+/// for the tangential stiffness and critical elongation by role, never by name).
+enum class ParamRole { None, TangentialStiffness, CriticalElongationRel };
+
 struct ParamSpec {
   std::string name;
   ParamType type = ParamType::Real;
@@ -46,6 +50,7 @@ struct ParamSpec {
   std::optional<double> min, max;
   bool min_exclusive = false, max_exclusive = false;
   std::vector<std::string> choices;  ///< allowed values of a String parameter
+  ParamRole role = ParamRole::None;
 
   std::string range_text() const;  ///< "(0, inf)", "[1, 10]", "one of a, b", or ""
   std::string default_text() const;
@@ -62,6 +67,7 @@ class ParamDecl {
     Entry& positive() { return min(0.0, true); }
     Entry& non_negative() { return min(0.0, false); }
     Entry& choices(std::vector<std::string> c) { s_.choices = std::move(c); return *this; }
+    Entry& role(ParamRole r) { s_.role = r; return *this; }
    private:
     ParamSpec& s_;
   };
@@ -80,6 +86,8 @@ class ParamDecl {
 
   const std::vector<ParamSpec>& specs() const { return specs_; }
   const ParamSpec* find(const std::string& name) const;
+  /// The parameter declared with role r, or nullptr.
+  const ParamSpec* with_role(ParamRole r) const;
 
  private:
   Entry add(ParamSpec s);

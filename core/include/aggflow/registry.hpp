@@ -103,7 +103,21 @@ class Registry : public RegistryBase {
   std::shared_ptr<void> current_library_;
 };
 
+struct RunConfig;
+struct Registries;
+
+/// A config block that is not a component, resolved into component parameters and physics before the
+/// components are built (the study block: force ratios -> A_H, k_t, gamma-dot; modules/study/).
+struct ConfigResolver {
+  std::string name;
+  /// Before the components exist: may set parameters (ValueOrigin::Derived) and the scene's physics.
+  std::function<void(RunConfig&, Scene&, const Registries&)> resolve;
+  /// After setup: the summary.json block `name` (with the built scene's analysis).
+  std::function<nlohmann::json(const RunConfig&, const Scene&, const Registries&, const nlohmann::json& bonds)> report;
+};
+
 struct Registries {
+  std::vector<ConfigResolver> resolvers;
   Registry<InteractionModel> interactions{"interaction"};
   Registry<FlowModel> flows{"flow"};
   Registry<Integrator> integrators{"integrator"};
@@ -129,6 +143,24 @@ struct Registries {
     for_each([&](auto& r) { r.set_current_origin(origin, library); });
   }
 };
+
+/// Build the component a config block selects; a name that is not registered lists the valid ones,
+/// and a component that refuses its parameters is reported at its block. Objects from a plugin keep
+/// its library loaded (`libs`).
+template <class I, class Config>
+std::unique_ptr<I> build_component(const Registry<I>& reg, const Config& c, const Scene& scene,
+                                   std::vector<std::shared_ptr<void>>& libs) {
+  const auto* info = reg.find(c.type);
+  if (!info) throw ConfigError(c.mark.str(), reg.unknown_message(c.type));
+  if (info->library) libs.push_back(info->library);
+  try {
+    return info->create(c.params, scene);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    throw ConfigError(c.mark.str(), fmt::format("{} '{}': {}", reg.interface_name(), c.type, e.what()));
+  }
+}
 
 /// Registers every built-in component (modules/). Called explicitly by the kernel.
 void register_builtin_components(Registries& r);

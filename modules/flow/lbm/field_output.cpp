@@ -9,9 +9,13 @@
 namespace aggflow::lbm {
 
 FieldWriter::FieldWriter(const std::filesystem::path& dir, const std::string& name, const Region& region,
-                         const Grid& grid, const UnitMap& units)
+                         const Grid& grid, const UnitMap& units, const FrameIndex* resume)
     : dir_(dir), name_(name), region_(region), grid_(grid), units_(units),
-      file_((dir / (name + ".h5")).string(), h5::File::Mode::Create) {
+      file_((dir / (name + ".h5")).string(), resume ? h5::File::Mode::ReadWrite : h5::File::Mode::Create) {
+  if (resume) {
+    index_ = *resume;
+    return;
+  }
   file_.attr("creator", std::string("aggflow lbm"));
   file_.attr("dx_m", units.dx);
   file_.attr("dt_s", units.dt);
@@ -35,7 +39,7 @@ void FieldWriter::write(const LatticeSolver& s, long long step, double time_s) {
   g.attr("time_s", time_s);
   g.attr("step", static_cast<std::int64_t>(step));
   file_.flush();
-  frames_.push_back({"/" + gname, time_s});
+  index_.frames.push_back({"/" + gname, time_s});
   write_xdmf();
 }
 
@@ -45,7 +49,7 @@ void FieldWriter::write_xdmf() const {
   auto origin = [&](int axis, int n) { return (region_.lo[axis] + 0.5 - 0.5 * n) * units_.dx; };
   const double ox = origin(0, grid_.nx), oy = origin(1, grid_.ny), oz = origin(2, grid_.nz);
   std::vector<XdmfFrame> frames;
-  for (const auto& f : frames_) frames.push_back({f.group.substr(f.group.rfind('/') + 1), f.group, f.time});
+  for (const auto& f : index_.frames) frames.push_back({f.group.substr(f.group.rfind('/') + 1), f.group, f.time});
   write_xdmf_index(xdmf_path(), "fluid", "", name_ + ".h5", {nx, ny, nz, ox, oy, oz, units_.dx}, frames,
                    {{"velocity", true}, {"density", false}});
 }

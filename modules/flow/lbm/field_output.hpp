@@ -5,6 +5,7 @@
 // ParaView opens (`<name>.xdmf`, rewritten after every frame so that it is always complete).
 
 #include "aggflow/hdf5.hpp"
+#include "modules/flow/lbm/frame_index.hpp"
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/units.hpp"
 
@@ -16,10 +17,12 @@ namespace aggflow::lbm {
 
 class FieldWriter {
  public:
+  /// Creates the file, or with `resume` reopens it for appending after the frames it holds.
   FieldWriter(const std::filesystem::path& dir, const std::string& name, const Region& region, const Grid& grid,
-              const UnitMap& units);
+              const UnitMap& units, const FrameIndex* resume = nullptr);
   void write(const LatticeSolver& s, long long step, double time_s);
-  std::size_t frames() const { return frames_.size(); }
+  std::size_t frames() const { return index_.frames.size(); }
+  const FrameIndex& index() const { return index_; }
   std::filesystem::path h5_path() const { return dir_ / (name_ + ".h5"); }
   std::filesystem::path xdmf_path() const { return dir_ / (name_ + ".xdmf"); }
 
@@ -31,11 +34,7 @@ class FieldWriter {
   Grid grid_;
   UnitMap units_;
   h5::File file_;
-  struct Frame {
-    std::string group;
-    double time;
-  };
-  std::vector<Frame> frames_;
+  FrameIndex index_;
 };
 
 }  // namespace aggflow::lbm

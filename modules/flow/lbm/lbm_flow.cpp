@@ -158,32 +158,72 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
   tg_every_ = std::max<long long>(1, planned_steps_ / 40);
   if (validation_ == "taylor_green" && grid.nx != grid.ny)
     throw ConfigError("flow", "lbm: the taylor_green validation needs nx = ny");
-  if (field_interval_ > 0) {
-    Region r;
-    r.hi = {grid.nx, grid.ny, grid.nz};
-    const auto& fr = p_.real_list("field_region");
-    if (fr.size() == 6) {
-      for (int a = 0; a < 3; ++a) {
-        r.lo[a] = static_cast<int>(fr[a]);
-        r.hi[a] = static_cast<int>(fr[3 + a]);
-      }
-      int n[3] = {grid.nx, grid.ny, grid.nz};
-      for (int a = 0; a < 3; ++a)
-        if (r.lo[a] < 0 || r.hi[a] > n[a] || r.lo[a] >= r.hi[a])
-          throw ConfigError(p_.item("field_region")->mark.str(),
-                            fmt::format("flow.field_region must lie inside the {} x {} x {} grid with lo < hi", n[0], n[1], n[2]));
-    }
-    writer_ = std::make_unique<FieldWriter>(out_dir_, p_.str("field_file"), r, grid, units_);
-    writer_->write(*solver_, 0, 0.0);
-  }
+  if (field_interval_ > 0) field_region_ = field_region(p_, grid);
   if (log_) log_->info("lbm: {:.1f} MiB of populations", solver_->bytes() / 1048576.0);
 }
 
-void LbmFlow::add_forces(const ParticleState& /*s*/, ForceAccumulator& /*acc*/, const Clock& /*c*/) {
-  // The immersed boundary (later issue) spreads the particle forces into solver().force_field() here
-  // and adds the reactions to acc; without it the fluid is advanced alone.
+Region field_region(const Params& p, const Grid& grid) {
+  Region r;
+  r.hi = {grid.nx, grid.ny, grid.nz};
+  const auto& fr = p.real_list("field_region");
+  if (fr.size() != 6) return r;
+  for (int a = 0; a < 3; ++a) {
+    r.lo[a] = static_cast<int>(fr[a]);
+    r.hi[a] = static_cast<int>(fr[3 + a]);
+  }
+  const int n[3] = {grid.nx, grid.ny, grid.nz};
+  for (int a = 0; a < 3; ++a)
+    if (r.lo[a] < 0 || r.hi[a] > n[a] || r.lo[a] >= r.hi[a])
+      throw ConfigError(p.item("field_region")->mark.str(),
+                        fmt::format("flow.field_region must lie inside the {} x {} x {} grid with lo < hi", n[0], n[1], n[2]));
+  return r;
+}
+
+void LbmFlow::open_files(bool resume) {
+  if (field_interval_ <= 0) return;
+  writer_ = std::make_unique<FieldWriter>(out_dir_, p_.str("field_file"), field_region_, solver_->grid(), units_,
+                                          resume ? &saved_frames_ : nullptr);
+  if (!resume) writer_->write(*solver_, 0, 0.0);
+}
+
+std::vector<std::string> LbmFlow::files() const {
+  if (field_interval_ <= 0) return {};
+  return {p_.str("field_file") + ".h5", p_.str("field_file") + ".xdmf"};
+}
+
+void LbmFlow::begin_step(const ParticleState&, const Clock&) {
+  // Without the immersed boundary the fluid is advanced alone, every `substeps` DEM steps.
   if (lattice_step_due()) lattice_step();
   ++calls_;
+}
+
+void LbmFlow::save(const StateArchive::Scope& a) const {
+  a.put_int("calls", calls_);
+  solver_->save(a.scope("lattice"));
+  a.put("monitor", std::vector<double>{initial_.mass, initial_.momentum[0], initial_.momentum[1], initial_.momentum[2],
+                                       last_.mass, last_.momentum[0], last_.momentum[1], last_.momentum[2], last_.max_u2,
+                                       max_mass_drift_, max_momentum_drift_, max_u_lat_, step_seconds_,
+                                       warned_drift_ ? 1.0 : 0.0});
+  a.put("taylor_green_fit", tg_fit_.samples());
+  if (writer_) writer_->index().save(a.scope("fields"));
+}
+
+void LbmFlow::restore(const StateArchive::Scope& a) {
+  calls_ = a.integer("calls");
+  solver_->restore(a.scope("lattice"));
+  const auto& m = a.doubles("monitor", 14);
+  initial_.mass = m[0];
+  initial_.momentum = {m[1], m[2], m[3]};
+  last_.mass = m[4];
+  last_.momentum = {m[5], m[6], m[7]};
+  last_.max_u2 = m[8];
+  max_mass_drift_ = m[9];
+  max_momentum_drift_ = m[10];
+  max_u_lat_ = m[11];
+  step_seconds_ = m[12];
+  warned_drift_ = m[13] != 0.0;
+  tg_fit_.set_samples(a.doubles("taylor_green_fit"));
+  if (field_interval_ > 0) saved_frames_ = FrameIndex::load(a.scope("fields"));
 }
 
 void LbmFlow::lattice_step() {

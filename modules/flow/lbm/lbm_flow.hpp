@@ -1,6 +1,6 @@
 #pragma once
 // The `lbm` FlowModel (docs/lbm.md): a resolved D3Q19 lattice-Boltzmann fluid in simple shear.
-// Builds the lattice in setup(), advances it every `substeps`-th DEM step in add_forces(), checks the
+// Builds the lattice in setup(), advances it every `substeps`-th DEM step in begin_step(), checks the
 // stability bounds (tau_min, mach_max) and the populations (NaN/Inf) and monitors density and
 // momentum drift, writes fluid fields, and reports units, performance and (for the validation cases)
 // the `validation` block in summary().
@@ -11,7 +11,7 @@
 //                   clears it itself), grid(), cell index (z * ny + y) * nx + x;
 //   units()         the SI <-> lattice map (force_to_si, velocity_to_lattice, ...);
 //   node_position() SI position of a node (domain centred on the origin);
-//   lattice_step_due() whether the next add_forces() call advances the lattice.
+//   lattice_step_due() whether the next begin_step() call advances the lattice.
 
 #include "aggflow/components.hpp"
 #include "modules/flow/lbm/field_output.hpp"
@@ -24,20 +24,30 @@
 
 namespace aggflow::lbm {
 
+/// The `field_region` of an lbm or lbm_ibm block (lo, hi node indices; empty: the whole grid),
+/// checked against the grid.
+Region field_region(const Params& p, const Grid& grid);
+
 class LbmFlow final : public FlowModel {
  public:
   static void declare(ParamDecl& d);
   LbmFlow(const Params& p, const Scene& scene);
   ~LbmFlow() override;
 
-  unsigned hooks() const override { return kHookSetup | kHookForce | kHookFinish; }
+  unsigned hooks() const override { return kHookBeginStep; }
   void setup(const Scene& scene, const ParticleState& s) override;
-  void add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock& c) override;
+  void begin_step(const ParticleState& s, const Clock& c) override;
+  /// The fluid alone exerts nothing on the particles (the immersed boundary couples them).
+  void add_forces(const ParticleState&, ForceAccumulator&, const Clock&) const override {}
+  void save(const StateArchive::Scope& a) const override;
+  void restore(const StateArchive::Scope& a) override;
+  std::vector<std::string> files() const override;
+  void open_files(bool resume) override;
   Eigen::Vector3d undisturbed_velocity(const Eigen::Vector3d& x) const override;
   void summary(nlohmann::json& j) const override;
   void finish() override;
 
-  /// Advance the lattice by one lattice step, with checks and output (add_forces calls it).
+  /// Advance the lattice by one lattice step, with checks and output (begin_step calls it).
   void lattice_step();
   /// Bound and NaN checks and drift monitoring now (also run every check_interval lattice steps).
   void check();
@@ -58,6 +68,8 @@ class LbmFlow final : public FlowModel {
   UnitMap units_;
   std::unique_ptr<LatticeSolver> solver_;
   std::unique_ptr<FieldWriter> writer_;
+  Region field_region_;
+  FrameIndex saved_frames_;  ///< the field file's frames at the checkpoint, until open_files(true)
   Boundary boundary_ = Boundary::Walls;
   double wall_u_lat_ = 0;
   long long calls_ = 0;

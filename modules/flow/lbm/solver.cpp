@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 namespace aggflow::lbm {
 
@@ -99,6 +100,28 @@ class Solver final : public LatticeSolver {
       run<true>();
     pop_.swap();
     ++steps_;
+  }
+
+  void save(const StateArchive::Scope& a) const override {
+    const std::size_t n = kQ * spec_.grid.cells() * sizeof(T);
+    const auto* b = reinterpret_cast<const std::uint8_t*>(pop_.src());
+    a.put_bytes("populations", std::vector<std::uint8_t>(b, b + n));
+    a.put_int("steps", steps_);
+    a.put("force_field", field_);
+  }
+
+  void restore(const StateArchive::Scope& a) override {
+    const std::size_t n = kQ * spec_.grid.cells() * sizeof(T);
+    const auto& b = a.bytes("populations", n);
+    const auto& f = a.doubles("force_field");
+    if (!f.empty() && f.size() != 3 * spec_.grid.cells())
+      throw CheckpointError("checkpoint: the lattice force field does not fit this grid");
+    // The step writes every destination population, so the other buffer needs no content; it gets
+    // the same values so that nothing depends on what it held.
+    std::memcpy(pop_.src(), b.data(), n);
+    std::memcpy(pop_.dst(), b.data(), n);
+    steps_ = a.integer("steps");
+    field_ = f;
   }
 
   void initialize(const std::function<NodeState(int, int, int)>& state) override {

@@ -9,6 +9,7 @@
 // use by force_field() (the immersed boundary writes into it before step(); it is not cleared by the
 // solver).
 
+#include "aggflow/state_archive.hpp"
 #include "modules/flow/lbm/boundaries.hpp"
 #include "modules/flow/lbm/collision.hpp"
 #include "modules/flow/lbm/lattice.hpp"
@@ -79,6 +80,10 @@ class LatticeSolver {
   virtual double population(int i, std::size_t cell) const = 0;
   virtual void set_population(int i, std::size_t cell, double f) = 0;
   virtual std::size_t bytes() const = 0;
+  /// The populations bit for bit (the storage type as it is), the step count and the force field.
+  virtual void save(const StateArchive::Scope& a) const = 0;
+  /// Throws CheckpointError when the archive holds another grid or storage.
+  virtual void restore(const StateArchive::Scope& a) = 0;
 
   const Grid& grid() const { return spec_.grid; }
   const SolverSpec& spec() const { return spec_; }

@@ -69,6 +69,19 @@ void DecayFit::add(double t, double a) {
   l_.push_back(std::log(a));
 }
 
+std::vector<double> DecayFit::samples() const {
+  std::vector<double> v;
+  for (std::size_t k = 0; k < t_.size(); ++k) v.push_back(t_[k]), v.push_back(l_[k]);
+  return v;
+}
+
+void DecayFit::set_samples(const std::vector<double>& v) {
+  if (v.size() % 2 != 0) throw CheckpointError("checkpoint: the Taylor-Green fit samples are incomplete");
+  t_.clear();
+  l_.clear();
+  for (std::size_t k = 0; k < v.size(); k += 2) t_.push_back(v[k]), l_.push_back(v[k + 1]);
+}
+
 double DecayFit::rate() const {
   const double n = static_cast<double>(t_.size());
   double st = 0, sl = 0, stt = 0, stl = 0;

@@ -35,6 +35,9 @@ class DecayFit {
   void add(double t, double amplitude);
   double rate() const;
   std::size_t size() const { return t_.size(); }
+  /// (t, log amplitude) pairs, interleaved (checkpoints).
+  std::vector<double> samples() const;
+  void set_samples(const std::vector<double>& v);
 
  private:
   std::vector<double> t_, l_;

@@ -96,7 +96,6 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                                      "the bound particle_reynolds_max = {:.4g} (flow.particle_reynolds_max); lower "
                                      "flow.lattice_speedup (now {:.4g})",
                                      re_p, p_.real("particle_reynolds_max"), speedup_));
-  if (p_.integer("field_interval") > 0 && !scene.out_dir.empty()) std::filesystem::create_directories(scene.out_dir);
   // the Stokes criterion of the whole particle cloud (an aggregate of 50 is ~10 Rp in radius)
   {
     double ragg = phys_.particle_radius;
@@ -157,21 +156,8 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                  mf, s.mass[0], speedup_);
   }
   field_interval_ = p_.integer("field_interval");
-  if (field_interval_ > 0 && p_.boolean("perturbation_output")) {
-    const Grid& g = lbm_->solver().grid();
-    Region r;
-    r.hi = {g.nx, g.ny, g.nz};
-    const auto& fr = p_.real_list("field_region");
-    if (fr.size() == 6)
-      for (int a = 0; a < 3; ++a) {
-        r.lo[a] = static_cast<int>(fr[a]);
-        r.hi[a] = static_cast<int>(fr[3 + a]);
-      }
-    auto dir = scene.out_dir.empty() ? std::filesystem::path(".") : scene.out_dir;
-    pert_ = std::make_unique<PerturbationWriter>(dir, p_.str("field_file") + "-perturbation", r, g, u,
-                                                 phys_.shear_rate, 2.0 * phys_.shear_rate * phys_.particle_radius);
-    pert_->write(lbm_->solver(), 0, 0.0);
-  }
+  out_dir_ = scene.out_dir.empty() ? std::filesystem::path(".") : scene.out_dir;
+  if (!model_scene_.integrator) throw Error("lbm_ibm: the run's integrator must be built before the flow");
   if (log_)
     log_->info("lbm_ibm: Rp = {:.3g} dx, {} marker shells ({} markers per particle, outer A_M = {:.3g} dx^2), "
                "lattice_speedup {}, lattice Re_p = {:.3g}, {} DEM steps per lattice step",
@@ -275,7 +261,7 @@ void LbmIbmFlow::spread(const Marker& m, const Eigen::Vector3d& f, double* F) co
   });
 }
 
-void LbmIbmFlow::couple(const ParticleState& s, const ForceAccumulator& acc) {
+void LbmIbmFlow::couple(const ParticleState& s) {
   LatticeSolver& sol = lbm_->solver();
   const Grid& g = sol.grid();
   const UnitMap& u = lbm_->units();
@@ -340,22 +326,15 @@ void LbmIbmFlow::couple(const ParticleState& s, const ForceAccumulator& acc) {
       wstar[p].setZero();
     } else {
       const double beta = bp[p] * bconv, beta_rot = br[p] * bconv * u.dx * u.dx;
-      // mean of v_k over k = 1..sub of v_k = (mt v_{k-1} + g) / (mt - b), g and b constant
-      auto mean_v = [&](double mass, const Eigen::Vector3d& v0, const Eigen::Vector3d& gam, double b) {
-        const double mt = std::max(0.0, mass) / dt_dem;
-        if (!(b < 0)) return v0;
-        const Eigen::Vector3d vinf = gam / (-b);
-        const double q = mt / (mt - b);
-        const double f = q >= 1.0 ? 1.0 : (q <= 0.0 ? 0.0 : q * (1.0 - std::pow(q, static_cast<double>(sub))) / ((1.0 - q) * sub));
-        return Eigen::Vector3d(vinf + (v0 - vinf) * f);
-      };
       // Only the particle's inertia and the hydrodynamic linear form enter the prediction: the pair
       // forces of the first sub-step are stiff and change within nanoseconds (Born wall), so holding
       // them over a lattice step would force the fluid with a velocity the particle has only briefly
       // (and drive bonded pairs apart). What the particle does differently over the sub-steps is
-      // handed to the fluid at the next lattice step (momentum_correction).
-      vstar[p] = mean_v(s.mass[p] - acc.alpha[p] - inner_mass_, s.v[p], G[p] * fconv, beta);
-      wstar[p] = mean_v(s.inertia[p] - acc.alpha_rot[p] - inner_inertia_, s.omega[p], Gr[p] * fconv * u.dx, beta_rot);
+      // handed to the fluid at the next lattice step (momentum_correction). The forecast is the
+      // integrator's own (docs/ibm.md, "Coupling order").
+      const Integrator& integ = *model_scene_.integrator;
+      vstar[p] = integ.mean_velocity(s.mass[p] - inner_mass_, s.v[p], G[p] * fconv, beta, dt_dem, sub);
+      wstar[p] = integ.mean_velocity(s.inertia[p] - inner_inertia_, s.omega[p], Gr[p] * fconv * u.dx, beta_rot, dt_dem, sub);
     }
     vl[p] = vstar[p] * (u.dt / u.dx);
     wl[p] = wstar[p] * u.dt;
@@ -455,35 +434,37 @@ void LbmIbmFlow::couple(const ParticleState& s, const ForceAccumulator& acc) {
   have_held_ = true;
 }
 
-void LbmIbmFlow::add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock& c) {
+void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
   const auto t_in = Clk::now();
   if (have_exit_) {
     t_dem_ += secs(last_exit_, t_in);
     ++dem_intervals_;
   }
-  const std::size_t np = s.size();
-  if (held_.size() != np) throw NumericalError("lbm_ibm: the number of particles changed after setup");
-  // momentum the integrator gave through beta during the previous DEM step (v changed from v_ref)
-  if (have_held_ && !fixed_ && correct_)
-    for (std::size_t p = 0; p < np; ++p) {
-      owed_p_[p] += held_[p].beta * (s.v[p] - held_[p].v_ref) * c.dt;
-      owed_l_[p] += held_[p].beta_rot * (s.omega[p] - held_[p].omega_ref) * c.dt;
-    }
-  const bool step = lbm_->lattice_step_due();
-  if (step) {
-    couple(s, acc);
+  if (held_.size() != s.size()) throw NumericalError("lbm_ibm: the number of particles changed after setup");
+  const bool lattice_step = lbm_->lattice_step_due();
+  if (lattice_step) {
+    couple(s);
     ++lattice_steps_;
   }
   const auto t_mid = Clk::now();
-  lbm_->add_forces(s, acc, c);
+  lbm_->begin_step(s, c);
   const auto t_after = Clk::now();
-  if (step) {
+  if (lattice_step) {
     t_ibm_ += secs(t_in, t_mid);
     t_lattice_ += secs(t_mid, t_after);
     if (pert_ && field_interval_ > 0 && lbm_->solver().steps() % field_interval_ == 0)
       pert_->write(lbm_->solver(), lbm_->solver().steps(), lbm_->lattice_time());
   }
-  for (std::size_t p = 0; p < np; ++p) {
+  last_x_ = s.x;
+  last_v_ = s.v;
+  last_w_ = s.omega;
+  last_exit_ = Clk::now();
+  have_exit_ = true;
+}
+
+void LbmIbmFlow::add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock&) const {
+  // The reaction of the current lattice interval, held over its DEM sub-steps (begin_step).
+  for (std::size_t p = 0; p < s.size() && p < held_.size(); ++p) {
     const HeldForce& h = held_[p];
     acc.alpha[p] += h.alpha;
     acc.beta[p] += h.beta;
@@ -492,11 +473,99 @@ void LbmIbmFlow::add_forces(const ParticleState& s, ForceAccumulator& acc, const
     acc.beta_rot[p] += h.beta_rot;
     acc.gamma_rot[p] += h.gamma_rot;
   }
-  last_x_ = s.x;
-  last_v_ = s.v;
-  last_w_ = s.omega;
-  last_exit_ = Clk::now();
-  have_exit_ = true;
+}
+
+void LbmIbmFlow::end_step(const ParticleState& s, const Clock& c) {
+  // Momentum the integrator gave the particles through beta during the step (v changed from v_ref),
+  // owed to the fluid at the next lattice step.
+  if (!have_held_ || fixed_ || !correct_) return;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    owed_p_[p] += held_[p].beta * (s.v[p] - held_[p].v_ref) * c.dt;
+    owed_l_[p] += held_[p].beta_rot * (s.omega[p] - held_[p].omega_ref) * c.dt;
+  }
+}
+
+namespace {
+std::vector<double> held_to_vector(const std::vector<HeldForce>& held) {
+  std::vector<double> v;
+  for (const auto& h : held) {
+    for (double x : {h.alpha, h.beta, h.alpha_rot, h.beta_rot}) v.push_back(x);
+    for (const auto* w : {&h.gamma, &h.gamma_rot, &h.force, &h.torque, &h.v_ref, &h.omega_ref})
+      for (int a = 0; a < 3; ++a) v.push_back((*w)[a]);
+  }
+  return v;
+}
+constexpr std::size_t kHeldDoubles = 4 + 6 * 3;
+}  // namespace
+
+void LbmIbmFlow::save(const StateArchive::Scope& a) const {
+  lbm_->save(a.scope("lbm"));
+  a.put("held", held_to_vector(held_));
+  a.put("owed_momentum", owed_p_);
+  a.put("owed_angular_momentum", owed_l_);
+  a.put("diagnostics", std::vector<double>{have_held_ ? 1.0 : 0.0, static_cast<double>(lattice_steps_), max_marker_slip_,
+                                           t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
+  std::vector<double> force(3 * markers_.size());
+  for (std::size_t k = 0; k < markers_.size(); ++k)
+    for (int d = 0; d < 3; ++d) force[3 * k + d] = markers_[k].force[d];
+  a.put("marker_force", force);
+  a.put("last_x", last_x_);
+  a.put("last_v", last_v_);
+  a.put("last_omega", last_w_);
+  if (pert_) pert_->index().save(a.scope("perturbation"));
+}
+
+void LbmIbmFlow::restore(const StateArchive::Scope& a) {
+  const std::size_t np = held_.size();
+  const auto& h = a.doubles("held", kHeldDoubles * np);
+  auto owed_p = a.vectors("owed_momentum", np), owed_l = a.vectors("owed_angular_momentum", np);
+  const auto& d = a.doubles("diagnostics", 7);
+  const auto& mf = a.doubles("marker_force", 3 * markers_.size());
+  lbm_->restore(a.scope("lbm"));
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* v = h.data() + kHeldDoubles * p;
+    HeldForce& x = held_[p];
+    x.alpha = v[0], x.beta = v[1], x.alpha_rot = v[2], x.beta_rot = v[3];
+    std::size_t k = 4;
+    for (auto* w : {&x.gamma, &x.gamma_rot, &x.force, &x.torque, &x.v_ref, &x.omega_ref})
+      for (int c = 0; c < 3; ++c) (*w)[c] = v[k++];
+  }
+  owed_p_ = std::move(owed_p);
+  owed_l_ = std::move(owed_l);
+  have_held_ = d[0] != 0.0;
+  lattice_steps_ = static_cast<long long>(d[1]);
+  max_marker_slip_ = d[2];
+  t_lattice_ = d[3], t_ibm_ = d[4], t_dem_ = d[5];
+  dem_intervals_ = static_cast<long long>(d[6]);
+  for (std::size_t k = 0; k < markers_.size(); ++k) markers_[k].force = {mf[3 * k], mf[3 * k + 1], mf[3 * k + 2]};
+  last_x_ = a.vectors("last_x");
+  last_v_ = a.vectors("last_v");
+  last_w_ = a.vectors("last_omega");
+  // The force field is restored with the lattice; clear it in full at the next lattice step (the
+  // stencil cells of the last step are not saved).
+  field_cleared_ = false;
+  if (pert_index_wanted()) saved_perturbation_ = FrameIndex::load(a.scope("perturbation"));
+}
+
+std::vector<std::string> LbmIbmFlow::files() const {
+  auto f = lbm_->files();
+  if (pert_index_wanted()) {
+    const std::string name = p_.str("field_file") + "-perturbation";
+    f.push_back(name + ".h5");
+    f.push_back(name + ".xdmf");
+  }
+  return f;
+}
+
+void LbmIbmFlow::open_files(bool resume) {
+  lbm_->open_files(resume);
+  if (!pert_index_wanted()) return;
+  const Grid& g = lbm_->solver().grid();
+  const Region r = field_region(p_, g);
+  pert_ = std::make_unique<PerturbationWriter>(out_dir_, p_.str("field_file") + "-perturbation", r, g, lbm_->units(),
+                                               phys_.shear_rate, 2.0 * phys_.shear_rate * phys_.particle_radius,
+                                               resume ? &saved_perturbation_ : nullptr);
+  if (!resume) pert_->write(lbm_->solver(), 0, 0.0);
 }
 
 Eigen::Vector3d LbmIbmFlow::undisturbed_velocity(const Eigen::Vector3d& x) const {

@@ -3,18 +3,19 @@
 // two-way coupled to the particles by the momentum-exchange immersed boundary of Niu et al. (2006)
 // with the 3-point regularized delta of Roma et al. (1999).
 //
-// Order within one lattice step (every `substeps`-th DEM step, in add_forces):
+// Order within one lattice step (every `substeps`-th DEM step, in begin_step):
 //   1. interpolate rho and the momentum j to every marker (populations of the current lattice),
 //   2. marker forces F_M = 2 A_M (rho_M u_M - j_M)    (the momentum exchange of a full-way bounce-back,
 //      docs/ibm.md "Marker force"), optionally corrected by further direct-forcing passes,
 //   3. spread F_M into the solver's force_field() (cleared first),
-//   4. collide-and-stream (LbmFlow::add_forces advances the lattice with that force),
-//   5. the particle update is the integrator's, after this call: the reactions F = -sum F_M,
-//      T = -sum (x_M - x_c) x F_M enter the linear force form, and are held for the DEM sub-steps.
+//   4. collide-and-stream (LbmFlow::begin_step advances the lattice with that force),
+//   5. the particle update is the integrator's: the reactions F = -sum F_M, T = -sum (x_M - x_c) x F_M
+//      are held for the DEM sub-steps and enter the linear force form in add_forces (pure).
 // The reaction is linear in the particle's own velocity (u_M = v + omega x r_M), so it enters the
 // accumulator as beta v + gamma (beta = -2 sum A_M rho_M, exactly implicit), and the inner-fluid
-// inertia as alpha. Momentum given to the particle through beta between lattice steps is handed to
-// the fluid at the next lattice step, so that fluid + particles conserve momentum.
+// inertia as alpha. Momentum given to the particle through beta between lattice steps (recorded in
+// end_step) is handed to the fluid at the next lattice step, so that fluid + particles conserve
+// momentum.
 
 #include "aggflow/components.hpp"
 #include "modules/flow/lbm/ibm/markers.hpp"
@@ -46,9 +47,15 @@ class LbmIbmFlow final : public FlowModel {
   LbmIbmFlow(const Params& p, const Scene& scene);
   ~LbmIbmFlow() override;
 
-  unsigned hooks() const override { return kHookSetup | kHookForce | kHookFinish; }
+  unsigned hooks() const override { return kHookBeginStep | kHookForce | kHookCommit; }
   void setup(const Scene& scene, const ParticleState& s) override;
-  void add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock& c) override;
+  void begin_step(const ParticleState& s, const Clock& c) override;
+  void add_forces(const ParticleState& s, ForceAccumulator& acc, const Clock& c) const override;
+  void end_step(const ParticleState& s, const Clock& c) override;
+  void save(const StateArchive::Scope& a) const override;
+  void restore(const StateArchive::Scope& a) override;
+  std::vector<std::string> files() const override;
+  void open_files(bool resume) override;
   Eigen::Vector3d undisturbed_velocity(const Eigen::Vector3d& x) const override;
   double drag_coefficient(double r) const override;
   void summary(nlohmann::json& j) const override;
@@ -76,7 +83,8 @@ class LbmIbmFlow final : public FlowModel {
     double rho = 1;
     Eigen::Vector3d j, u, force;  ///< interpolated momentum, marker velocity, marker force (lattice)
   };
-  void couple(const ParticleState& s, const ForceAccumulator& acc);
+  void couple(const ParticleState& s);
+  bool pert_index_wanted() const { return field_interval_ > 0 && p_.boolean("perturbation_output"); }
   void gather_node_moments();
   void interpolate_moments(Marker& m) const;
   Eigen::Vector3d interpolate_field(const Marker& m, const double* F) const;
@@ -89,6 +97,8 @@ class LbmIbmFlow final : public FlowModel {
   std::shared_ptr<spdlog::logger> log_;
   std::unique_ptr<LbmFlow> lbm_;
   std::unique_ptr<PerturbationWriter> pert_;
+  FrameIndex saved_perturbation_;  ///< the perturbation file's frames at the checkpoint, until open_files(true)
+  std::filesystem::path out_dir_;
   std::vector<MarkerShell> shells_;
   std::vector<Marker> markers_;
   // Moments (rho, bare momentum j) of the nodes under the markers' stencils, computed once per

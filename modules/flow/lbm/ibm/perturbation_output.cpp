@@ -10,9 +10,14 @@
 namespace aggflow::lbm::ibm {
 
 PerturbationWriter::PerturbationWriter(const std::filesystem::path& dir, const std::string& name, const Region& region,
-                                       const Grid& grid, const UnitMap& units, double shear_rate, double iso_value)
+                                       const Grid& grid, const UnitMap& units, double shear_rate, double iso_value,
+                                       const FrameIndex* resume)
     : dir_(dir), name_(name), region_(region), grid_(grid), units_(units), shear_rate_(shear_rate), iso_(iso_value),
-      file_((dir / (name + ".h5")).string(), h5::File::Mode::Create) {
+      file_((dir / (name + ".h5")).string(), resume ? h5::File::Mode::ReadWrite : h5::File::Mode::Create) {
+  if (resume) {
+    index_ = *resume;
+    return;
+  }
   file_.attr("creator", std::string("aggflow lbm_ibm"));
   file_.attr("quantity", std::string("|v - gamma_dot z e_x| (m/s)"));
   file_.attr("iso_value_m_s", iso_value);
@@ -50,7 +55,7 @@ void PerturbationWriter::write(const LatticeSolver& s, long long step, double ti
   g.attr("time_s", time_s);
   g.attr("step", static_cast<std::int64_t>(step));
   file_.flush();
-  frames_.push_back({"/" + gname, time_s});
+  index_.frames.push_back({"/" + gname, time_s});
   write_xdmf();
 }
 
@@ -59,7 +64,7 @@ void PerturbationWriter::write_xdmf() const {
   auto origin = [&](int axis, int n) { return (region_.lo[axis] + 0.5 - 0.5 * n) * units_.dx; };
   const double ox = origin(0, grid_.nx), oy = origin(1, grid_.ny), oz = origin(2, grid_.nz);
   std::vector<XdmfFrame> frames;
-  for (const auto& f : frames_) frames.push_back({f.group, f.group, f.time});
+  for (const auto& f : index_.frames) frames.push_back({f.group, f.group, f.time});
   write_xdmf_index(xdmf_path(), "perturbation",
                    fmt::format("iso-surface of 'perturbation' at {:.9g} m/s = 2 gamma-dot Rp", iso_), name_ + ".h5",
                    {nx, ny, nz, ox, oy, oz, units_.dx}, frames,

@@ -6,6 +6,7 @@
 // ParaView opens (Contour filter at iso_value_m_s).
 
 #include "aggflow/hdf5.hpp"
+#include "modules/flow/lbm/frame_index.hpp"
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/units.hpp"
 
@@ -17,10 +18,12 @@ namespace aggflow::lbm::ibm {
 
 class PerturbationWriter {
  public:
+  /// Creates the file, or with `resume` reopens it for appending after the frames it holds.
   PerturbationWriter(const std::filesystem::path& dir, const std::string& name, const Region& region, const Grid& grid,
-                     const UnitMap& units, double shear_rate, double iso_value);
+                     const UnitMap& units, double shear_rate, double iso_value, const FrameIndex* resume = nullptr);
   void write(const LatticeSolver& s, long long step, double time_s);
-  std::size_t frames() const { return frames_.size(); }
+  std::size_t frames() const { return index_.frames.size(); }
+  const FrameIndex& index() const { return index_; }
   std::filesystem::path h5_path() const { return dir_ / (name_ + ".h5"); }
   std::filesystem::path xdmf_path() const { return dir_ / (name_ + ".xdmf"); }
 
@@ -33,11 +36,7 @@ class PerturbationWriter {
   UnitMap units_;
   double shear_rate_, iso_;
   h5::File file_;
-  struct Frame {
-    std::string group;
-    double time;
-  };
-  std::vector<Frame> frames_;
+  FrameIndex index_;
 };
 
 }  // namespace aggflow::lbm::ibm

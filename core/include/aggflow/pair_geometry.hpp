@@ -10,7 +10,7 @@
 
 #include <cmath>
 
-namespace aggflow::modules::pair {
+namespace aggflow::pair {
 
 /// Relative margin of the squared-distance rejection: a pair is rejected without a square root
 /// only when it is beyond the cut-off by far more than round-off, so that every pair near the
@@ -40,4 +40,4 @@ inline void small_angle_cos_sin(double phi, double& c, double& s) {
   }
 }
 
-}  // namespace aggflow::modules::pair
+}  // namespace aggflow::pair

@@ -11,7 +11,7 @@
 #include "aggflow/components.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/params.hpp"
-#include "modules/interactions/pair_kernel.hpp"
+#include "aggflow/pair_kernel.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/logger.h>
@@ -22,7 +22,7 @@
 #include <memory>
 #include <string>
 
-namespace aggflow::modules {
+namespace aggflow {
 
 template <class Law>
 class CentralLaw : public InteractionModel {
@@ -52,7 +52,7 @@ class CentralLaw : public InteractionModel {
       throw ConfigError(block_, fmt::format("{}: min_gap_rel must be smaller than cutoff_gap_rel", name_));
   }
 
-  unsigned hooks() const override { return kHookSetup | kHookForce; }
+  unsigned hooks() const override { return kHookForce | kHookCommit; }
 
   double cutoff_gap(double ri, double rj) const override {
     require_equal_pair(ri, rj, name_);
@@ -67,7 +67,7 @@ class CentralLaw : public InteractionModel {
 
   void setup(const Scene&, const ParticleState& s) override { require_equal_radii(s, name_, block_); }
 
-  void add_forces(const ParticleState& s, PairView pairs, ForceAccumulator& acc, const Clock& c) override {
+  void add_forces(const ParticleState& s, const PairView& pairs, ForceAccumulator& acc, const Clock&) const override {
     const double hmin = min_gap_rel_;
     std::size_t guarded = 0;
     const Law& law = self();
@@ -75,12 +75,43 @@ class CentralLaw : public InteractionModel {
       guarded += (r - 2.0 * R) < hmin * R;
       return law.law_over_r(r, R, inv_R);
     });
-    if (guarded && !guarded_) {
+    if (pairs.tally) pairs.tally->count[0] += guarded;
+  }
+
+  /// K = F'(r) n n^T + F/r (I - n n^T) per pair within the cut-off: the geometry exactly, F'(r) of
+  /// the scalar law by a central difference (docs/interactions.md, "Derivatives").
+  bool add_position_jacobian(const ParticleState& s, const PairView& pv, JacobianBlocks& out) const override {
+    const Law& law = self();
+    for (const Pair& p : pv.pairs) {
+      const double R = s.radius[p.i];
+      const Eigen::Vector3d d = s.x[p.j] - s.x[p.i];
+      const double r = d.norm();
+      if (r - 2.0 * R > cutoff_rel_ * R) continue;
+      const Eigen::Vector3d n = d / r;
+      const double h = 1e-6 * std::max(r - 2.0 * R, min_gap_rel_ * R);
+      const double dF = (law.law(r + h, R) - law.law(r - h, R)) / (2.0 * h);
+      const Eigen::Matrix3d nn = n * n.transpose();
+      const Eigen::Matrix3d K = dF * nn + (law.law(r, R) / r) * (Eigen::Matrix3d::Identity() - nn);
+      out.blocks.push_back({p.j, p.j, K});
+      out.blocks.push_back({p.j, p.i, -K});
+      out.blocks.push_back({p.i, p.i, K});
+      out.blocks.push_back({p.i, p.j, -K});
+    }
+    return true;
+  }
+
+  void commit(const ParticleState&, const PairView&, const Tally& t, const Clock& c) override {
+    if (t.count[0] && !guarded_) {
       auto& log = log_ ? *log_ : *spdlog::default_logger();
       log.warn("{}: at step {} a pair came closer than min_gap_rel = {:g} Rp; the force is evaluated at that gap ({})",
-               name_, c.step, hmin, guard_hint_);
+               name_, c.step, min_gap_rel_, guard_hint_);
     }
-    guarded_ += guarded;
+    guarded_ += t.count[0];
+  }
+
+  void save(const StateArchive::Scope& a) const override { a.put_int("overlap_guard_evaluations", static_cast<std::int64_t>(guarded_)); }
+  void restore(const StateArchive::Scope& a) override {
+    guarded_ = static_cast<std::size_t>(a.integer("overlap_guard_evaluations"));
   }
 
   double hamaker() const { return hamaker_; }
@@ -96,10 +127,10 @@ class CentralLaw : public InteractionModel {
   double hamaker_;
   double cutoff_rel_;
   double min_gap_rel_;
-  std::size_t guarded_ = 0;  ///< pair evaluations where the overlap guard applied
+  std::size_t guarded_ = 0;  ///< pairs of accepted steps where the overlap guard applied
 
  private:
   const Law& self() const { return static_cast<const Law&>(*this); }
 };
 
-}  // namespace aggflow::modules
+}  // namespace aggflow

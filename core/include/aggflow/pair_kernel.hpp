@@ -5,7 +5,7 @@
 
 #include "aggflow/components.hpp"
 #include "aggflow/error.hpp"
-#include "modules/interactions/pair_geometry.hpp"
+#include "aggflow/pair_geometry.hpp"
 
 #include <fmt/format.h>
 
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace aggflow::modules {
+namespace aggflow {
 
 /// Relative tolerance within which two radii count as equal.
 inline constexpr double kEqualRadiusTol = 1e-9;
@@ -70,4 +70,4 @@ inline void add_central_pair_forces(const ParticleState& s, const std::vector<Pa
   }
 }
 
-}  // namespace aggflow::modules
+}  // namespace aggflow

@@ -1,0 +1,233 @@
+#include "aggflow/state_archive.hpp"
+
+#include "aggflow/hdf5.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cstring>
+
+namespace aggflow {
+
+namespace {
+
+enum Kind : std::int64_t { kDoubles = 0, kInts = 1, kBytes = 2, kText = 3 };
+
+/// FNV-1a over the keys and the bytes of the values: a checkpoint whose content changed after it was
+/// written (a flipped bit, a truncated copy that HDF5 still opens) is refused.
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void add(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  }
+};
+
+std::uint64_t checksum(const std::map<std::string, StateArchive::Value>& values) {
+  Fnv f;
+  for (const auto& [key, v] : values) {
+    f.add(key.data(), key.size());
+    const std::int64_t kind = static_cast<std::int64_t>(v.index());
+    f.add(&kind, sizeof kind);
+    std::visit(
+        [&](const auto& x) {
+          const std::uint64_t n = x.size();
+          f.add(&n, sizeof n);
+          f.add(x.data(), x.size() * sizeof(x[0]));
+        },
+        v);
+  }
+  return f.h;
+}
+
+void fsync_path(const std::filesystem::path& p, bool directory) {
+  const int fd = ::open(p.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd < 0) return;
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+void StateArchive::Scope::put(const std::string& name, const std::vector<Eigen::Vector3d>& v) const {
+  std::vector<double> flat(3 * v.size());
+  for (std::size_t k = 0; k < v.size(); ++k)
+    for (int a = 0; a < 3; ++a) flat[3 * k + a] = v[k][a];
+  put(name, std::move(flat));
+}
+
+template <class T>
+const T& StateArchive::Scope::get(const std::string& name, const char* what) const {
+  auto it = a_->values_.find(key(name));
+  if (it == a_->values_.end()) throw CheckpointError(fmt::format("checkpoint: '{}' is missing", key(name)));
+  const T* v = std::get_if<T>(&it->second);
+  if (!v) throw CheckpointError(fmt::format("checkpoint: '{}' is not {}", key(name), what));
+  return *v;
+}
+
+namespace {
+template <class V>
+const V& sized(const V& v, std::size_t n, const std::string& key) {
+  if (n != StateArchive::npos && v.size() != n)
+    throw CheckpointError(fmt::format("checkpoint: '{}' holds {} values, this run needs {}", key, v.size(), n));
+  return v;
+}
+}  // namespace
+
+const std::vector<double>& StateArchive::Scope::doubles(const std::string& name, std::size_t n) const {
+  return sized(get<std::vector<double>>(name, "real numbers"), n, key(name));
+}
+const std::vector<std::int64_t>& StateArchive::Scope::ints(const std::string& name, std::size_t n) const {
+  return sized(get<std::vector<std::int64_t>>(name, "integers"), n, key(name));
+}
+const std::vector<std::uint8_t>& StateArchive::Scope::bytes(const std::string& name, std::size_t n) const {
+  return sized(get<std::vector<std::uint8_t>>(name, "raw bytes"), n, key(name));
+}
+const std::string& StateArchive::Scope::text(const std::string& name) const { return get<std::string>(name, "text"); }
+
+std::vector<Eigen::Vector3d> StateArchive::Scope::vectors(const std::string& name, std::size_t n) const {
+  const auto& flat = doubles(name, n == npos ? npos : 3 * n);
+  if (flat.size() % 3 != 0) throw CheckpointError(fmt::format("checkpoint: '{}' is not a list of 3-vectors", key(name)));
+  std::vector<Eigen::Vector3d> v(flat.size() / 3);
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = {flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]};
+  return v;
+}
+
+std::vector<std::string> StateArchive::differences(const StateArchive& o) const {
+  std::vector<std::string> d;
+  for (const auto& [k, v] : values_) {
+    auto it = o.values_.find(k);
+    if (it == o.values_.end() || !(it->second == v)) d.push_back(k);
+  }
+  for (const auto& [k, v] : o.values_)
+    if (!values_.count(k)) d.push_back(k);
+  return d;
+}
+
+void StateArchive::write_file(const std::filesystem::path& path) const {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    h5::File file(tmp.string(), h5::File::Mode::Create);
+    h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
+    H5Pset_create_intermediate_group(lcpl.id(), 1);
+    for (const auto& [key, v] : values_) {
+      std::visit(
+          [&](const auto& x) {
+            using E = std::decay_t<decltype(x[0])>;
+            const hid_t mem = std::is_same_v<E, double>         ? H5T_NATIVE_DOUBLE
+                              : std::is_same_v<E, std::int64_t> ? H5T_NATIVE_INT64
+                                                                : H5T_NATIVE_UINT8;
+            const hsize_t n = x.size();
+            h5::Handle space(H5Screate_simple(1, &n, nullptr));
+            h5::Handle ds(H5Dcreate2(file.id(), key.c_str(), mem, space.id(), lcpl.id(), H5P_DEFAULT, H5P_DEFAULT));
+            if (!ds.valid() || (n > 0 && H5Dwrite(ds.id(), mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data()) < 0))
+              throw IoError(fmt::format("cannot write '{}' to the checkpoint {}", key, tmp.string()));
+            const std::int64_t kind = static_cast<std::int64_t>(v.index());
+            h5::Handle as(H5Screate(H5S_SCALAR));
+            h5::Handle a(H5Acreate2(ds.id(), "aggflow_kind", H5T_NATIVE_INT64, as.id(), H5P_DEFAULT, H5P_DEFAULT));
+            if (!a.valid() || H5Awrite(a.id(), H5T_NATIVE_INT64, &kind) < 0)
+              throw IoError(fmt::format("cannot write '{}' to the checkpoint {}", key, tmp.string()));
+          },
+          v);
+    }
+    const std::uint64_t sum = checksum(values_);
+    h5::Handle as(H5Screate(H5S_SCALAR));
+    h5::Handle a(H5Acreate2(file.id(), "aggflow_checksum", H5T_NATIVE_UINT64, as.id(), H5P_DEFAULT, H5P_DEFAULT));
+    if (!a.valid() || H5Awrite(a.id(), H5T_NATIVE_UINT64, &sum) < 0)
+      throw IoError("cannot write the checkpoint " + tmp.string());
+    file.flush();
+  }
+  fsync_path(tmp, false);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw IoError(fmt::format("cannot write the checkpoint {}: {}", path.string(), ec.message()));
+  fsync_path(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(), true);
+}
+
+namespace {
+struct Reader {
+  StateArchive* out;
+  std::string error;
+};
+
+herr_t visit(hid_t obj, const char* name, const H5O_info_t* info, void* data) {
+  auto& r = *static_cast<Reader*>(data);
+  if (info->type != H5O_TYPE_DATASET) return 0;
+  h5::Handle ds(H5Dopen2(obj, name, H5P_DEFAULT));
+  h5::Handle space(H5Dget_space(ds.id()));
+  if (!ds.valid() || !space.valid() || H5Sget_simple_extent_ndims(space.id()) != 1) {
+    r.error = fmt::format("'{}' is not a checkpoint value", name);
+    return -1;
+  }
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.id(), &n, nullptr);
+  std::int64_t kind = -1;
+  if (H5Aexists(ds.id(), "aggflow_kind") <= 0) {
+    r.error = fmt::format("'{}' has no aggflow_kind", name);
+    return -1;
+  }
+  h5::Handle a(H5Aopen(ds.id(), "aggflow_kind", H5P_DEFAULT));
+  if (!a.valid() || H5Aread(a.id(), H5T_NATIVE_INT64, &kind) < 0) {
+    r.error = fmt::format("cannot read the kind of '{}'", name);
+    return -1;
+  }
+  auto read = [&](auto& vec, hid_t mem) {
+    vec.resize(n);
+    return n == 0 || H5Dread(ds.id(), mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, vec.data()) >= 0;
+  };
+  auto scope = r.out->root();
+  bool ok = true;
+  if (kind == kDoubles) {
+    std::vector<double> v;
+    ok = read(v, H5T_NATIVE_DOUBLE);
+    scope.put(name, std::move(v));
+  } else if (kind == kInts) {
+    std::vector<std::int64_t> v;
+    ok = read(v, H5T_NATIVE_INT64);
+    scope.put(name, std::move(v));
+  } else if (kind == kBytes || kind == kText) {
+    std::vector<std::uint8_t> v;
+    ok = read(v, H5T_NATIVE_UINT8);
+    if (kind == kText)
+      scope.put(name, std::string(v.begin(), v.end()));
+    else
+      scope.put_bytes(name, std::move(v));
+  } else {
+    r.error = fmt::format("'{}' has an unknown kind {}", name, kind);
+    return -1;
+  }
+  if (!ok) {
+    r.error = fmt::format("cannot read '{}'", name);
+    return -1;
+  }
+  return 0;
+}
+}  // namespace
+
+StateArchive StateArchive::read_file(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw CheckpointError(fmt::format("no checkpoint at {}", path.string()));
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw CheckpointError(fmt::format("{} is not a checkpoint (not an HDF5 file, or truncated)", path.string()));
+  StateArchive out;
+  try {
+    h5::File file(path.string(), h5::File::Mode::ReadOnly);
+    Reader r{&out, {}};
+    if (H5Ovisit(file.id(), H5_INDEX_NAME, H5_ITER_NATIVE, visit, &r) < 0)
+      throw CheckpointError(fmt::format("{} is corrupt: {}", path.string(), r.error.empty() ? "unreadable" : r.error));
+    std::uint64_t sum = 0;
+    if (H5Aexists(file.id(), "aggflow_checksum") <= 0)
+      throw CheckpointError(fmt::format("{} is not an aggflow checkpoint (no checksum)", path.string()));
+    h5::Handle a(H5Aopen(file.id(), "aggflow_checksum", H5P_DEFAULT));
+    if (!a.valid() || H5Aread(a.id(), H5T_NATIVE_UINT64, &sum) < 0 || sum != checksum(out.values_))
+      throw CheckpointError(fmt::format("{} is corrupt: its checksum does not match its content", path.string()));
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CheckpointError(fmt::format("{} cannot be read: {}", path.string(), e.what()));
+  }
+  return out;
+}
+
+}  // namespace aggflow
