@@ -7,6 +7,8 @@
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <memory>
 
@@ -52,7 +54,8 @@ inline std::shared_ptr<spdlog::logger> quiet_logger() {
 }
 
 inline std::filesystem::path scratch_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("aggflow-test-" + name);
+  // unique per process: two test runs at once (CI and a developer) do not share directories
+  auto d = std::filesystem::temp_directory_path() / ("aggflow-test-" + std::to_string(::getpid()) + "-" + name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -231,8 +231,7 @@ void Simulation::write_checkpoint() {
 
 void Simulation::setup_resume(const StateArchive& ckpt) {
   if (set_up_) throw Error("setup_resume on a simulation that is already set up");
-  StateArchive a = ckpt;  // scopes are views of a mutable archive
-  auto root = a.root();
+  const auto root = ckpt.root();
   build();
   if (root.text("meta/identity") != identity()) {
     const auto saved = nlohmann::json::parse(root.text("meta/identity"), nullptr, false);

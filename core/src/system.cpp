@@ -58,12 +58,12 @@ void System::evaluate_with_history(const ParticleState& trial, const ContactHist
 }
 
 void System::position_jacobian(const ParticleState& trial, const ContactHistory& h, const Clock& at,
-                               JacobianBlocks& out, double h_rel) const {
+                               JacobianBlocks& out, double h_rel, bool numeric_only) const {
   const auto& pairs = neighbors_.pairs();
   const PairView pv{pairs, h, nullptr, nullptr, nullptr};
   std::vector<const InteractionModel*> numeric;
   for (auto* m : force_interactions_)
-    if (!m->add_position_jacobian(trial, pv, out)) numeric.push_back(m);
+    if (numeric_only || !m->add_position_jacobian(trial, pv, out)) numeric.push_back(m);
   if (numeric.empty() || trial.size() == 0) return;
 
   // Coloured central differences: particles of one colour share no neighbour, so perturbing them all

@@ -1,5 +1,6 @@
 #include "modules/builtin.hpp"
 #include "modules/interactions/born_repulsion.hpp"
+#include "modules/interactions/hertz_contact.hpp"
 #include "modules/interactions/tangential_spring.hpp"
 #include "modules/interactions/van_der_waals.hpp"
 
@@ -15,6 +16,9 @@ void register_interactions(Registries& r) {
       "tangential_spring",
       "restoring sliding and bending springs between bonded particles, capped at k_t d_max (Becker & Briesen 2008)",
       "interactions.md");
+  r.interactions.add<HertzContact>("hertz_contact",
+                                   "Hertz elastic contact of two equal spheres, repulsive while they overlap (no cohesive well)",
+                                   "interactions.md");
 }
 
 }  // namespace aggflow::modules

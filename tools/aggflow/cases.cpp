@@ -99,16 +99,18 @@ std::string last_line(const fs::path& p) {
 
 }  // namespace
 
-bool case_is_done(const RunnerOptions& o, const Case& c) {
-  const fs::path d = case_dir(o.out_dir, c.id);
-  std::ifstream f(d / "case.json");
+bool same_case(const RunnerOptions& o, const Case& c) {
+  std::ifstream f(case_dir(o.out_dir, c.id) / "case.json");
   if (!f) return false;
   try {
-    if (nlohmann::json::parse(f) != case_json(o, c)) return false;  // the sweep file changed this case
+    return nlohmann::json::parse(f) == case_json(o, c);  // else the sweep file changed this case
   } catch (const std::exception&) {
     return false;
   }
-  return is_done_status(read_summary(d));
+}
+
+bool case_is_done(const RunnerOptions& o, const Case& c) {
+  return same_case(o, c) && is_done_status(read_summary(case_dir(o.out_dir, c.id)));
 }
 
 nlohmann::json record_from_summary(const nlohmann::json& s) {
@@ -162,32 +164,42 @@ bool run_cases(const RunnerOptions& o, const std::vector<Case>& cases, const std
   struct Running {
     std::size_t index;
     std::chrono::steady_clock::time_point start;
+    bool resumed;
   };
   std::map<pid_t, Running> running;
   std::size_t next = 0;
+  std::vector<std::size_t> again;  // cases whose checkpoint was refused: run from the start
   bool told_to_stop = false;
   auto& interrupted = Simulation::interrupt_flag();
   const pid_t parent = getpid();
   const bool set_omp = std::getenv("OMP_NUM_THREADS") == nullptr;
 
-  auto start = [&](std::size_t i) {
+  auto start = [&](std::size_t i, bool fresh) {
     const Case& c = cases[i];
     const fs::path d = case_dir(o.out_dir, c.id);
     std::error_code ec;
     fs::create_directories(d, ec);
     if (ec) throw IoError("cannot create '" + d.string() + "': " + ec.message());
+    // An interrupted case of this same sweep continues from its checkpoint (docs/checkpoint.md).
+    const bool resume = !fresh && same_case(o, c) && fs::exists(d / Simulation::kCheckpointFile);
+    if (!resume) fs::remove(d / Simulation::kCheckpointFile, ec);
     fs::remove(d / "summary.json", ec);  // a stale summary must not make an unfinished case look done
     write_atomic(d / "case.json", case_json(o, c).dump(2) + "\n");
     std::vector<std::string> args{o.self_exe.string()};
     for (const auto& g : o.global_args) args.push_back(g);
-    for (const char* a : {"run", "--quiet"}) args.emplace_back(a);
-    args.push_back(o.base_config.string());
-    for (const auto& s : c.sets) {
-      args.emplace_back("--set");
-      args.push_back(s);
+    if (resume) {
+      for (const char* a : {"resume", "--quiet"}) args.emplace_back(a);
+      args.push_back(d.string());
+    } else {
+      for (const char* a : {"run", "--quiet"}) args.emplace_back(a);
+      args.push_back(o.base_config.string());
+      for (const auto& s : c.sets) {
+        args.emplace_back("--set");
+        args.push_back(s);
+      }
+      args.emplace_back("--out");
+      args.push_back(d.string());
     }
-    args.emplace_back("--out");
-    args.push_back(d.string());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -201,7 +213,7 @@ bool run_cases(const RunnerOptions& o, const std::vector<Case>& cases, const std
       if (getppid() != parent) _exit(130);
       signal(SIGINT, SIG_DFL);
       signal(SIGTERM, SIG_DFL);
-      int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      int fd = open(log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
       if (fd >= 0) {
         dup2(fd, 1);
         dup2(fd, 2);
@@ -213,7 +225,7 @@ bool run_cases(const RunnerOptions& o, const std::vector<Case>& cases, const std
       execv(argv[0], argv.data());
       _exit(127);
     }
-    running[pid] = {i, std::chrono::steady_clock::now()};
+    running[pid] = {i, std::chrono::steady_clock::now(), resume};
   };
 
   auto finish = [&](pid_t pid, int st) {
@@ -225,6 +237,11 @@ bool run_cases(const RunnerOptions& o, const std::vector<Case>& cases, const std
     Record rec;
     rec.data = record_from_summary(s);
     const int code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    if (r.resumed && code == 2 && !told_to_stop) {
+      // The checkpoint was refused (another build, corrupt): the case runs again from the start.
+      again.push_back(r.index);
+      return;
+    }
     rec.data["exit_code"] = code;
     rec.data["case_wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
     if (code == 0 && is_done_status(s)) {
@@ -250,9 +267,16 @@ bool run_cases(const RunnerOptions& o, const std::vector<Case>& cases, const std
       told_to_stop = true;
       for (const auto& [pid, r] : running) kill(pid, SIGTERM);
     }
-    while (!told_to_stop && running.size() < static_cast<std::size_t>(std::max(1, o.jobs)) && next < todo.size())
-      start(todo[next++]);
-    if (running.empty() && (told_to_stop || next >= todo.size())) break;
+    while (!told_to_stop && running.size() < static_cast<std::size_t>(std::max(1, o.jobs)) &&
+           (!again.empty() || next < todo.size())) {
+      if (!again.empty()) {
+        start(again.back(), true);
+        again.pop_back();
+      } else {
+        start(todo[next++], false);
+      }
+    }
+    if (running.empty() && again.empty() && (told_to_stop || next >= todo.size())) break;
     bool reaped = false;
     for (auto it = running.begin(); it != running.end();) {
       int st = 0;

@@ -53,6 +53,8 @@ std::string sanitize_id(const std::string& s);
 
 /// The case's directory.
 inline fs::path case_dir(const fs::path& out, const std::string& id) { return out / "cases" / id; }
+/// True if OUT/cases/<id>/case.json matches this case (same base config and overrides).
+bool same_case(const RunnerOptions& o, const Case& c);
 /// True if OUT/cases/<id>/summary.json says completed/stopped and case.json matches this case.
 bool case_is_done(const RunnerOptions& o, const Case& c);
 /// The fields of summary.json that results.csv and the reports need, plus state/status/reason.

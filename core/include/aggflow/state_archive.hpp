@@ -67,6 +67,8 @@ class StateArchive {
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
 
   Scope root() { return {*this, ""}; }
+  /// A scope of a const archive, for reading (restore); its put() must not be used.
+  Scope root() const { return {const_cast<StateArchive&>(*this), ""}; }
   Scope scope(const std::string& prefix) { return {*this, prefix}; }
   const std::map<std::string, Value>& values() const { return values_; }
   void clear() { values_.clear(); }

@@ -54,9 +54,10 @@ class System {
   void want_events(bool on) { want_events_ = on; }
 
   /// dF/dx of the pair forces at `trial` with history `h` (3x3 blocks): analytic where a model
-  /// provides it, coloured central finite differences (step `h_rel` Rp) otherwise.
+  /// provides it (unless `numeric_only`), coloured central finite differences (step `h_rel` Rp)
+  /// otherwise.
   void position_jacobian(const ParticleState& trial, const ContactHistory& h, const Clock& at, JacobianBlocks& out,
-                         double h_rel = 1e-7) const;
+                         double h_rel = 1e-7, bool numeric_only = false) const;
   /// Whether the neighbour list holds every pair that can interact at `trial` (no particle moved
   /// more than half the skin since it was built).
   bool pairs_cover(const ParticleState& trial) const;

@@ -202,8 +202,8 @@ void LbmFlow::save(const StateArchive::Scope& a) const {
   solver_->save(a.scope("lattice"));
   a.put("monitor", std::vector<double>{initial_.mass, initial_.momentum[0], initial_.momentum[1], initial_.momentum[2],
                                        last_.mass, last_.momentum[0], last_.momentum[1], last_.momentum[2], last_.max_u2,
-                                       max_mass_drift_, max_momentum_drift_, max_u_lat_, step_seconds_,
-                                       warned_drift_ ? 1.0 : 0.0});
+                                       max_mass_drift_, max_momentum_drift_, max_u_lat_, warned_drift_ ? 1.0 : 0.0});
+  a.put("timing", step_seconds_);  // wall clock: kept for the summary's MLUPS, not part of the physics
   a.put("taylor_green_fit", tg_fit_.samples());
   if (writer_) writer_->index().save(a.scope("fields"));
 }
@@ -211,7 +211,7 @@ void LbmFlow::save(const StateArchive::Scope& a) const {
 void LbmFlow::restore(const StateArchive::Scope& a) {
   calls_ = a.integer("calls");
   solver_->restore(a.scope("lattice"));
-  const auto& m = a.doubles("monitor", 14);
+  const auto& m = a.doubles("monitor", 13);
   initial_.mass = m[0];
   initial_.momentum = {m[1], m[2], m[3]};
   last_.mass = m[4];
@@ -220,8 +220,8 @@ void LbmFlow::restore(const StateArchive::Scope& a) {
   max_mass_drift_ = m[9];
   max_momentum_drift_ = m[10];
   max_u_lat_ = m[11];
-  step_seconds_ = m[12];
-  warned_drift_ = m[13] != 0.0;
+  warned_drift_ = m[12] != 0.0;
+  step_seconds_ = a.real("timing");
   tg_fit_.set_samples(a.doubles("taylor_green_fit"));
   if (field_interval_ > 0) saved_frames_ = FrameIndex::load(a.scope("fields"));
 }

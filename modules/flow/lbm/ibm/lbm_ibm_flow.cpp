@@ -503,8 +503,9 @@ void LbmIbmFlow::save(const StateArchive::Scope& a) const {
   a.put("held", held_to_vector(held_));
   a.put("owed_momentum", owed_p_);
   a.put("owed_angular_momentum", owed_l_);
-  a.put("diagnostics", std::vector<double>{have_held_ ? 1.0 : 0.0, static_cast<double>(lattice_steps_), max_marker_slip_,
-                                           t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
+  a.put("diagnostics", std::vector<double>{have_held_ ? 1.0 : 0.0, static_cast<double>(lattice_steps_), max_marker_slip_});
+  // wall clock: kept for the summary's cost split, not part of the physics
+  a.put("timing", std::vector<double>{t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
   std::vector<double> force(3 * markers_.size());
   for (std::size_t k = 0; k < markers_.size(); ++k)
     for (int d = 0; d < 3; ++d) force[3 * k + d] = markers_[k].force[d];
@@ -519,7 +520,8 @@ void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   const std::size_t np = held_.size();
   const auto& h = a.doubles("held", kHeldDoubles * np);
   auto owed_p = a.vectors("owed_momentum", np), owed_l = a.vectors("owed_angular_momentum", np);
-  const auto& d = a.doubles("diagnostics", 7);
+  const auto& d = a.doubles("diagnostics", 3);
+  const auto& t = a.doubles("timing", 4);
   const auto& mf = a.doubles("marker_force", 3 * markers_.size());
   lbm_->restore(a.scope("lbm"));
   for (std::size_t p = 0; p < np; ++p) {
@@ -535,8 +537,8 @@ void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   have_held_ = d[0] != 0.0;
   lattice_steps_ = static_cast<long long>(d[1]);
   max_marker_slip_ = d[2];
-  t_lattice_ = d[3], t_ibm_ = d[4], t_dem_ = d[5];
-  dem_intervals_ = static_cast<long long>(d[6]);
+  t_lattice_ = t[0], t_ibm_ = t[1], t_dem_ = t[2];
+  dem_intervals_ = static_cast<long long>(t[3]);
   for (std::size_t k = 0; k < markers_.size(); ++k) markers_[k].force = {mf[3 * k], mf[3 * k + 1], mf[3 * k + 2]};
   last_x_ = a.vectors("last_x");
   last_v_ = a.vectors("last_v");
