@@ -1,4 +1,4 @@
-# The study's reference case with free draining (physics.md §6): (Fn)max = 1e-9 N,
+# The study's reference case with free draining (docs/study.md): (Fn)max = 1e-9 N,
 # (Ft)max = 1e-11 N, (Ff/p)max = 1e-10 N, reference aggregate 1; the README's default run.
 # One revolution of the flow's rotation is a strain of 4 pi = 12.57; the run covers a little more so
 # that <Df> over the last revolution is defined.

@@ -1,6 +1,6 @@
 #pragma once
 // Helpers of the component tests (test_morphology, test_generators, test_h5md, the lbm and ibm
-// tests): Params from a declaration's defaults, and a stand-in for the default cohesive interactions (physics.md §4,
+// tests): Params from a declaration's defaults, and a stand-in for the default cohesive interactions (docs/interactions.md,
 // van der Waals near-contact + Born) so that generator tests do not depend on modules/interactions.
 
 #include "aggflow/components.hpp"
@@ -37,9 +37,9 @@ inline aggflow::Params make_params(const aggflow::ParamDecl& decl,
   return p;
 }
 
-/// Normal force of physics.md §4: vdW -A/(12(s-2)) plus Born (Feke et al. 1984), F = -(1/Rp) dV/ds
+/// Normal force of docs/interactions.md: vdW -A/(12(s-2)) plus Born (Feke et al. 1984), F = -(1/Rp) dV/ds
 /// (positive: repulsive), for equal spheres of radius Rp. Defaults: the study's reference
-/// constants, whose equilibrium gap is 0.482 nm (computed, physics.md §4).
+/// constants, whose equilibrium gap is 0.482 nm (computed, docs/interactions.md).
 class VdwBornModel : public aggflow::InteractionModel {
  public:
   explicit VdwBornModel(double a_h = 5.92e-21, double n_born = 1.0e-23) : a_(a_h), nb_(n_born) {}

@@ -1,4 +1,4 @@
-// Free-draining drag (physics.md §5) with the semi-implicit integrator (physics.md §3).
+// Free-draining drag (docs/flow.md) with the semi-implicit integrator (docs/integrators.md).
 #include "modules/integrators/semi_implicit.hpp"
 #include "support.hpp"
 
@@ -56,7 +56,7 @@ TEST_CASE("the semi-implicit stability bound separates stable from unstable step
     CHECK(modules::SemiImplicit::amplification(u, m, c, k, 0.9 * lo) <= 1.0);
     CHECK(modules::SemiImplicit::amplification(u, m, c, k, 1.1 * lo) > 1.0);
   }
-  // Without inertia-free damping the symplectic-Euler bound is omega dt < 2 (physics.md §7).
+  // Without inertia-free damping the symplectic-Euler bound is omega dt < 2 (docs/lbm.md).
   const double w = std::sqrt(k / m);
   CHECK(modules::SemiImplicit::amplification(U::Euler, m, 0.0, k, 1.9 / w) <= 1.0 + 1e-12);
   CHECK(modules::SemiImplicit::amplification(U::Euler, m, 0.0, k, 2.1 / w) > 1.0);

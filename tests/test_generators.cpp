@@ -1,4 +1,4 @@
-// Generators: tunable_fractal (physics.md §2) and from_file (docs/aggregates.md).
+// Generators: tunable_fractal and from_file (docs/aggregates.md).
 #include "agg_test_support.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/registry.hpp"
@@ -30,7 +30,7 @@ ParticleState run_generator(const Scene& scene, const std::vector<std::pair<std:
 TEST_CASE("contact distance of the stand-in default interactions is the equilibrium gap", "[generators]") {
   aggtest::VdwBornModel m;
   Scene s = aggtest::make_scene(m);
-  // physics.md §4 (computed): equilibrium gap 0.482 nm at the reference constants.
+  // docs/interactions.md (computed): equilibrium gap 0.482 nm at the reference constants.
   CHECK((s.contact_distance(1e-6, 1e-6) - 2e-6) == Approx(0.482e-9).margin(0.001e-9));
   aggtest::GapSpring g(1e-9);
   Scene s2 = aggtest::make_scene(g);

@@ -1,5 +1,5 @@
 // The immersed boundary (docs/ibm.md): kernel, markers, and the coupled `lbm_ibm` flow against the
-// references of physics.md §7: drag in a periodic array (Sangani & Acrivos), torque on a fixed sphere
+// references of docs/ibm.md: drag in a periodic array (Sangani & Acrivos), torque on a fixed sphere
 // in shear, spin of a torque-free sphere, advection of a free sphere, shielding of two spheres in
 // line, momentum conservation between fluid and particles.
 #include "tests/test_ibm_support.hpp"

@@ -152,7 +152,7 @@ TEST_CASE("(Fn)max scales linearly with A_H, the equilibrium gap does not move",
   const Well w1 = dlvo_well(kAH), w10 = dlvo_well(kAH / 10.0), w100 = dlvo_well(kAH / 100.0);
   CHECK(w1.fmax / w10.fmax == Approx(10.0).epsilon(1e-6));
   CHECK(w1.fmax / w100.fmax == Approx(100.0).epsilon(1e-6));
-  CHECK(w10.fmax == Approx(1.00e-10).epsilon(0.005));  // the table of physics.md §6
+  CHECK(w10.fmax == Approx(1.00e-10).epsilon(0.005));  // the table of docs/study.md
   CHECK(w100.fmax == Approx(1.00e-11).epsilon(0.005));
   CHECK(w10.eq_gap == Approx(w1.eq_gap).epsilon(1e-6));
   // ... while N_Born does move it (so the check above is not vacuous).
@@ -401,7 +401,7 @@ TEST_CASE("tangential spring: (Ft)max = k_t d_max exactly when loaded beyond the
     CHECK(p.xi_b().norm() <= d_max * (1 + 1e-12));
     CHECK(p.acc.gamma[1].dot(Eigen::Vector3d(0, 0.6, -0.8)) < 0.0);
   }
-  // The reference: (Ft)max = 2.5e-2 N/m * 0.02 * 2 um = 1e-9 N (physics.md §6).
+  // The reference: (Ft)max = 2.5e-2 N/m * 0.02 * 2 um = 1e-9 N (docs/study.md).
   CHECK(2.5e-2 * 0.02 * 2.0 * kRp == Approx(1e-9));
 }
 

@@ -1,5 +1,5 @@
 // Single precision stored as the deviation from the rest weights matches double at lattice velocity
-// 1e-5; naive single precision (storing f itself) does not (physics.md §7).
+// 1e-5; naive single precision (storing f itself) does not (docs/lbm.md).
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/validation.hpp"
 

@@ -1,4 +1,4 @@
-// Taylor–Green vortex: decay rate 2 nu k^2 within 1 % at 32^2, second-order convergence (physics.md §7).
+// Taylor–Green vortex: decay rate 2 nu k^2 within 1 % at 32^2, second-order convergence (docs/lbm.md).
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/validation.hpp"
 

@@ -1,4 +1,4 @@
-// Morphology math and the `morphology` observable (physics.md §1, docs/aggregates.md).
+// Morphology math and the `morphology` observable (docs/aggregates.md).
 #include "agg_test_support.hpp"
 #include "aggflow/registry.hpp"
 #include "modules/observables/morphology.hpp"
@@ -58,7 +58,7 @@ ParticleState state_of(const std::vector<Eigen::Vector3d>& x, double r = 1e-6) {
 }  // namespace
 
 TEST_CASE("Gmachowski structure factor and the study's reference point", "[morphology]") {
-  // physics.md §1 (computed): S(2.3) = 1.5273; N = 50, Df = 2.30 <=> Rg/Rp = 4.557.
+  // docs/aggregates.md (computed): S(2.3) = 1.5273; N = 50, Df = 2.30 <=> Rg/Rp = 4.557.
   CHECK(mo::structure_factor(2.3) == Approx(1.5273).margin(5e-5));
   CHECK(mo::rg_over_rp(50, 2.3) == Approx(4.557).margin(5e-4));
   const auto sol = mo::solve_fractal_dimension(50, 4.557);

@@ -1,6 +1,6 @@
 // End to end: a bonded pair under the full loop (config -> Simulation -> free-draining drag ->
 // semi-implicit integrator) relaxes back after a tangential displacement or a counter-rotation
-// (physics.md §4 invariants; docs/interactions.md §4).
+// (docs/interactions.md invariants; docs/interactions.md §4).
 
 #include "aggflow/config.hpp"
 #include "aggflow/registry.hpp"

@@ -27,7 +27,7 @@ VIEWS = {"xz": (0, 2, 1), "xy": (0, 1, 2), "yz": (1, 2, 0)}  # (horizontal, vert
 
 
 def structure_factor(df):
-    """Gmachowski (2002), physics.md §1, docs/aggregates.md eq. (2)."""
+    """Gmachowski (2002), docs/aggregates.md eq. (2)."""
     d = 1.56 - (1.728 - df / 2) ** 2
     if d < 0:
         return float("nan")

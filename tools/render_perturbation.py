@@ -4,7 +4,7 @@
 Reads <run>/fluid-perturbation.h5 (written by the lbm_ibm flow every flow.field_interval lattice steps)
 and, if present, the particle positions of <run>/trajectory.h5 (H5MD). Draws three panels:
   1. the x-z slice through the aggregate's centre, |v - gamma-dot z e_x| / (gamma-dot Rp), with the
-     contour at the iso-value 2 gamma-dot Rp (the iso-surface of physics.md §5, cut by the slice);
+     contour at the iso-value 2 gamma-dot Rp (the iso-surface of docs/flow.md, cut by the slice);
   2. the x-y slice at z = 0 with the same contour;
   3. a 3-D scatter of every node above the iso-value (a marching-cubes-free picture of the region the
      iso-surface encloses), with the particles.

@@ -1,5 +1,5 @@
 # Free sphere (R = 4 dx) 1.25 Rp above the zero-velocity plane of a simple shear between moving walls (32^3 nodes): its velocity
-# against the undisturbed flow at its centre, gamma-dot z_c (physics.md §7). The lattice runs 100 times faster than the
+# against the undisturbed flow at its centre, gamma-dot z_c (docs/ibm.md). The lattice runs 100 times faster than the
 # physical shear (flow.lattice_speedup, lattice Re_p = 0.027: still Stokes flow, docs/ibm.md). Run with
 #   aggflow run configs/validation/ibm-advection.yaml --out DIR
 # summary.json then holds validation: {name, quantity, value, reference, error, tolerance, passed}.

@@ -1,6 +1,6 @@
 # Fixed sphere in a simple cubic array, chi = 2R/L = 0.25 (R = 2 dx, L = 16 dx), Stokes flow driven by a
 # uniform body force; drag factor K = F / (6 pi mu R U) against Sangani & Acrivos (1982), K = 1.5304
-# (physics.md §7). U is the mean (superficial) velocity over the cell. Also reports the hydrodynamic
+# (docs/ibm.md). U is the mean (superficial) velocity over the cell. Also reports the hydrodynamic
 # radius and its offset from Rp. Run with
 #   aggflow run configs/validation/ibm-drag-chi025.yaml --out DIR
 # summary.json then holds validation: {name, quantity, value, reference, error, tolerance, passed}.

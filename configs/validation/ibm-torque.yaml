@@ -1,5 +1,5 @@
 # Fixed sphere (R = 4 dx) at the centre of a simple shear between moving walls (32^3 nodes): torque
-# against 8 pi mu R^3 gamma-dot / 2 (physics.md §7). The lattice runs 100 times faster than the
+# against 8 pi mu R^3 gamma-dot / 2 (docs/ibm.md). The lattice runs 100 times faster than the
 # physical shear (flow.lattice_speedup, lattice Re_p = 0.027: still Stokes flow, docs/ibm.md). Run with
 #   aggflow run configs/validation/ibm-torque.yaml --out DIR
 # summary.json then holds validation: {name, quantity, value, reference, error, tolerance, passed}.

@@ -16,7 +16,7 @@ void ParticleState::add_sphere(const Eigen::Vector3d& position, double r, double
   omega.push_back(Eigen::Vector3d::Zero());
   radius.push_back(r);
   mass.push_back(m);
-  inertia.push_back(0.4 * m * r * r);  // J = (2/5) m R^2 (physics.md §3)
+  inertia.push_back(0.4 * m * r * r);  // J = (2/5) m R^2 (docs/integrators.md)
 }
 
 Eigen::Vector3d ParticleState::centroid() const {

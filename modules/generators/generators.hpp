@@ -1,7 +1,7 @@
 #pragma once
 // Built-in generators of the initial aggregate (docs/aggregates.md).
 //
-//  tunable_fractal  physics.md §2: spheres added one at a time, each the best of `candidates`
+//  tunable_fractal  docs/aggregates.md: spheres added one at a time, each the best of `candidates`
 //                   random contacts for the target fractal dimension.
 //  from_file        CSV (x,y,z[,r], metres) or the H5MD output of an earlier run.
 
@@ -56,7 +56,7 @@ struct FractalResult {
   long long rejected = 0;          ///< candidate draws that overlapped an existing sphere
 };
 
-/// The algorithm of physics.md §2 for equal spheres of radius `rp` in contact at centre distance
+/// The algorithm of docs/aggregates.md for equal spheres of radius `rp` in contact at centre distance
 /// `contact` (docs/aggregates.md "Generator"). Deterministic for a seed, independent of the number
 /// of OpenMP threads (random numbers are drawn serially; only candidate evaluation is parallel).
 FractalResult tunable_fractal(const FractalOptions& o, double rp, double contact);
@@ -66,7 +66,7 @@ FractalResult tunable_fractal(const FractalOptions& o, double rp, double contact
 extern const std::array<std::uint64_t, 10> kReferenceSeeds;
 
 /// Contact distance / Rp at which the reference aggregates are grown: the equilibrium separation of
-/// the default interactions (van der Waals + Born, physics.md §4: gap 0.482 nm at Rp = 1 um).
+/// the default interactions (van der Waals + Born, docs/interactions.md: gap 0.482 nm at Rp = 1 um).
 /// The growth is chaotic (a 1-ulp change of the contact distance can flip a near-tie between two
 /// candidates), so reference aggregates are always grown at this fixed value and then scaled
 /// uniformly to the contact distance of the configured interactions: aggregate k has the same shape

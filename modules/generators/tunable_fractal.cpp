@@ -1,4 +1,4 @@
-// Tunable fractal generator: physics.md §2, docs/aggregates.md "Generator".
+// Tunable fractal generator: docs/aggregates.md "Generator".
 #include "aggflow/error.hpp"
 #include "modules/generators/generators.hpp"
 #include "modules/observables/morphology.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Born repulsion between two equal spheres (Feke, Prabhu, Mann & Mann 1984; physics.md §4,
+// Born repulsion between two equal spheres (Feke, Prabhu, Mann & Mann 1984; docs/interactions.md,
 // docs/interactions.md §2).
 
 #include "aggflow/components.hpp"
@@ -43,7 +43,7 @@ inline double denergy_ds(double hamaker, double n_born, double s, double h) {
                     ((2.0 * s + 14.0) - 7.0 * p3 * iq) * iq7;
   return hamaker * n_born * (db * s - b) * (is * is);
 }
-/// F = -(1/Rp) dV/ds, on j along n_ij, positive repulsive (physics.md §4), N.
+/// F = -(1/Rp) dV/ds, on j along n_ij, positive repulsive (docs/interactions.md), N.
 inline double force(double hamaker, double n_born, double R, double s, double h) {
   return -denergy_ds(hamaker, n_born, s, h) / R;
 }

@@ -2,7 +2,7 @@
 // Tangential springs between bonded particles: a sliding spring against the relative tangential
 // displacement of the contact points and a bending (rolling) spring against the relative rotation,
 // each capped at the critical elongation d_max. The restoring, angular-momentum-conserving reading
-// of Becker & Briesen (2008) derived in docs/interactions.md §3 (physics.md §4).
+// of Becker & Briesen (2008) derived in docs/interactions.md §3.
 
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
@@ -60,7 +60,7 @@ inline Eigen::Vector3d rotate_about(const Eigen::Vector3d& v, const Eigen::Vecto
   return c * v + s * n.cross(v) + (1.0 - c) * n * n.dot(v);
 }
 
-/// Cap |xi| at d (the spring stops elongating: physics.md §4). Returns true when it capped.
+/// Cap |xi| at d (the spring stops elongating: docs/interactions.md). Returns true when it capped.
 inline bool cap(Eigen::Vector3d& xi, double d) {
   const double m2 = xi.squaredNorm();
   if (m2 < d * d * (1.0 - pair::kRejectMargin)) return false;  // surely below: no square root

@@ -1,5 +1,5 @@
 #pragma once
-// Van der Waals attraction, near-contact Hamaker form for two equal spheres (physics.md §4,
+// Van der Waals attraction, near-contact Hamaker form for two equal spheres (docs/interactions.md,
 // docs/interactions.md §1).
 
 #include "aggflow/components.hpp"
@@ -17,7 +17,7 @@ namespace aggflow::modules {
 
 namespace vdw {
 /// Near-contact limit of Hamaker (1937) for equal spheres, h = s - 2 = gap/Rp:
-/// V(s) = -A_H / (12 (s - 2))   (physics.md §4; docs/interactions.md eq. 1), J.
+/// V(s) = -A_H / (12 (s - 2))   (docs/interactions.md eq. 1), J.
 inline double energy(double hamaker, double h) { return -hamaker / (12.0 * h); }
 /// F = -(1/Rp) dV/ds = -A_H / (12 Rp h^2), the force on j along n_ij, positive repulsive
 /// (docs/interactions.md eq. 2), N.

@@ -1,4 +1,4 @@
-// Morphology math. Equations: physics.md §1 and docs/aggregates.md (numbered there).
+// Morphology math. Equations: docs/aggregates.md (numbered there).
 #include "modules/observables/morphology.hpp"
 
 #include <fmt/format.h>
@@ -27,7 +27,7 @@ double radius_of_gyration(const std::vector<Eigen::Vector3d>& x) {
 }
 
 double structure_factor(double df) {
-  // Gmachowski (2002), physics.md §1, docs/aggregates.md eq. (2).
+  // Gmachowski (2002), docs/aggregates.md eq. (2).
   if (!(df > 0.0)) return kNaN;
   const double a = 1.728 - 0.5 * df;
   const double d = 1.56 - a * a;

@@ -1,7 +1,7 @@
 #pragma once
 // Morphology of an aggregate of spheres: radius of gyration, the Gmachowski (2002) structure
 // factor S(Df), the fractal dimension from N and Rg by a bracketed root find, and the bond graph
-// with its clusters. Equations: physics.md §1; derivation and choices: docs/aggregates.md.
+// with its clusters. Equations: docs/aggregates.md (derivation and choices).
 //
 // Plain functions over plain arrays so that generators, observables and outputs share them.
 
@@ -15,10 +15,10 @@
 namespace aggflow::morphology {
 
 /// Radius of gyration of the centres: Rg^2 = (1/N) sum |x_i - x_c|^2, x_c the mean centre
-/// (physics.md §1; docs/aggregates.md "Radius of gyration"). 0 for N <= 1.
+/// (docs/aggregates.md "Radius of gyration"). 0 for N <= 1.
 double radius_of_gyration(const std::vector<Eigen::Vector3d>& x);
 
-/// Structure factor of Gmachowski (2002), physics.md §1, docs/aggregates.md eq. (2):
+/// Structure factor of Gmachowski (2002), docs/aggregates.md eq. (2):
 ///   S(Df) = [ sqrt(1.56 - (1.728 - Df/2)^2) - 0.228 ]^Df * ((2 + Df)/Df)^(Df/2).
 /// Defined (positive) for Df in (kDfMin, kDfDomainMax); NaN outside.
 double structure_factor(double df);

@@ -1,6 +1,6 @@
 #pragma once
 // The `morphology` observable: Df(t), Rg(t), the bond graph's clusters, breakage and <Df> over the
-// last revolution (physics.md §1, docs/aggregates.md).
+// last revolution (docs/aggregates.md).
 
 #include "aggflow/components.hpp"
 

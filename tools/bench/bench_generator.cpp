@@ -7,7 +7,7 @@
 //                                         (at the contact distance of the default interactions)
 //
 // The contact distance is that of the default interactions (van der Waals + Born at the study's
-// reference constants, physics.md §4), from the stand-in model of the tests.
+// reference constants, docs/interactions.md), from the stand-in model of the tests.
 #include "aggflow/components.hpp"
 #include "modules/generators/generators.hpp"
 #include "modules/observables/morphology.hpp"

@@ -67,7 +67,8 @@ run_aggflow() {  # variant steps
 
 run_liggghts() {
   local steps=$1 ips
-  read -r c w < <(cpu_of liggghts -in "$here/liggghts_aggregate.in" -var dir "$out" -var steps "$steps" -log "$out/liggghts-$steps.log" -screen none)
+  # (from inside $out: LIGGGHTS writes its default log.liggghts in the working directory before it reads -log)
+  read -r c w < <(cd "$out" && cpu_of liggghts -in "$here/liggghts_aggregate.in" -var dir "$out" -var steps "$steps" -log "$out/liggghts-$steps.log" -screen none)
   ips=$(awk -v n="$steps" '/^Loop time of/ {print $4/n}' "$out/liggghts-$steps.log")
   echo "$rep,liggghts,$steps,$c,$w,$ips" >> "$res"
 }

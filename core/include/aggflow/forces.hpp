@@ -1,5 +1,5 @@
 #pragma once
-// The kernel's force accumulator in the study's linear form (physics.md §3, design.md):
+// The kernel's force accumulator in the study's linear form (docs/integrators.md, design.md):
 //   sum F = alpha * dv/dt + beta * v + gamma,   sum T = alpha_rot * domega/dt + beta_rot * omega + gamma_rot.
 // Components add to the coefficients; the integrator solves the linear update.
 
