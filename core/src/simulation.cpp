@@ -395,7 +395,8 @@ RunResult Simulation::run() {
     auto write_outputs = [&](bool final_frame) {
       PairView pv{system_.neighbors().pairs(), system_.history()};
       for (auto& o : outputs_)
-        if (final_frame || clock.step % o->interval() == 0) o->write(system_.state(), clock, pv);
+        if ((o->hooks() & kHookWrite) && (final_frame || clock.step % o->interval() == 0))
+          o->write(system_.state(), clock, pv);
     };
     if (!resumed) {
       check_state();
