@@ -8,6 +8,7 @@
 #include "modules/output/h5md.hpp"
 
 #include <catch2/catch.hpp>
+#include <hdf5.h>
 
 using namespace aggflow;
 namespace gen = aggflow::generators;
@@ -96,6 +97,63 @@ TEST_CASE("h5md: H5MD 1.1 layout", "[h5md]") {
   CHECK(cfg["aggregate"]["n"] == 20);
 }
 
+namespace {
+/// The datatype of attribute `name` of object `path`: {is a string, variable length, UTF-8}.
+struct StringType {
+  bool string = false, variable = false, utf8 = false;
+};
+StringType string_type(const h5::File& f, const std::string& path, const std::string& name) {
+  h5::Handle a(H5Aopen_by_name(f.id(), path.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT));
+  REQUIRE(a.valid());
+  h5::Handle t(H5Aget_type(a.id()));
+  StringType s;
+  s.string = H5Tget_class(t.id()) == H5T_STRING;
+  s.variable = s.string && H5Tis_variable_str(t.id()) > 0;
+  s.utf8 = s.string && H5Tget_cset(t.id()) == H5T_CSET_UTF8;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("h5md: strings are variable-length UTF-8 (what h5py and MDAnalysis read as str); lengths in nm", "[h5md]") {
+  const auto dir = aggtest::temp_dir("h5md-strings");
+  auto w = write_three_frames(dir);
+  h5::File f(w.file, h5::File::Mode::ReadOnly);
+  const std::vector<std::pair<std::string, std::string>> strings{
+      {"h5md/author", "name"},
+      {"h5md/creator", "name"},
+      {"h5md/creator", "version"},
+      {"h5md/modules/units", "system"},
+      {"particles/aggregate/box", "boundary"},
+      {"particles/aggregate/position/value", "unit"},
+      {"particles/aggregate/position/time", "unit"},
+      {"particles/aggregate/velocity/value", "unit"},
+      {"particles/aggregate/radius", "unit"},
+      {"observables/rg/value", "unit"},
+      {"connectivity/aggregate/bonds", "particles_group"},
+      {"parameters", "config"}};
+  for (const auto& [path, name] : strings) {
+    INFO(path << " @" << name);
+    const auto t = string_type(f, path, name);
+    CHECK(t.string);
+    CHECK(t.variable);
+    CHECK(t.utf8);
+  }
+  CHECK(f.open_dataset("particles/aggregate/position/value").attr_string("unit") == "nm");
+  CHECK(f.open_dataset("particles/aggregate/position/time").attr_string("unit") == "s");
+  CHECK(f.open_dataset("particles/aggregate/velocity/value").attr_string("unit") == "m s-1");
+  // `boundary`: one entry per dimension, as H5MD 1.1 requires of the box
+  h5::Handle b(H5Aopen_by_name(f.id(), "particles/aggregate/box", "boundary", H5P_DEFAULT, H5P_DEFAULT));
+  h5::Handle space(H5Aget_space(b.id()));
+  hsize_t n = 0;
+  REQUIRE(H5Sget_simple_extent_ndims(space.id()) == 1);
+  H5Sget_simple_extent_dims(space.id(), &n, nullptr);
+  CHECK(n == 3);
+  // positions in nm: the stored value is 1e9 times the state's metres
+  const auto x = f.open_dataset("particles/aggregate/position/value").read_double();
+  CHECK(x[3 * 20 * 2 + 4] == Approx(1e9 * w.frames[2].x[1].y()).epsilon(1e-15));
+  CHECK(f.open_dataset("particles/aggregate/radius").read_double()[0] == Approx(1000.0));
+}
+
 TEST_CASE("h5md: write, then read back through from_file", "[h5md]") {
   const auto dir = aggtest::temp_dir("h5md-roundtrip");
   auto w = write_three_frames(dir);
@@ -105,8 +163,9 @@ TEST_CASE("h5md: write, then read back through from_file", "[h5md]") {
     auto a = gen::read_h5md(w.file, frame);
     REQUIRE(a.x.size() == ref.size());
     REQUIRE(a.r.size() == ref.size());
-    for (std::size_t i = 0; i < ref.size(); ++i) CHECK(a.x[i] == ref.x[i]);
-    CHECK(a.r[3] == ref.radius[3]);
+    // stored in nm: back in metres to round-off
+    for (std::size_t i = 0; i < ref.size(); ++i) CHECK((a.x[i] - ref.x[i]).norm() <= 1e-15 * ref.x[i].norm());
+    CHECK(a.r[3] == Approx(ref.radius[3]).epsilon(1e-15));
   }
   // Through the component, with format auto-detected from the HDF5 signature.
   aggtest::GapSpring spring(0.5e-9);
@@ -116,13 +175,32 @@ TEST_CASE("h5md: write, then read back through from_file", "[h5md]") {
   gen::FromFile g(aggtest::make_params(decl, {{"path", w.file}, {"center", false}}), scene);
   auto st = g.generate(scene);
   REQUIRE(st.size() == 20);
-  CHECK(st.x[7] == w.frames[2].x[7]);
+  CHECK((st.x[7] - w.frames[2].x[7]).norm() <= 1e-15 * w.frames[2].x[7].norm());
   CHECK_THROWS_AS(gen::read_h5md(w.file, 3), ConfigError);
   try {
     gen::read_h5md(w.file, -4);
   } catch (const ConfigError& e) {
     CHECK_THAT(std::string(e.what()), Catch::Contains("/particles/aggregate/position/value") && Catch::Contains("3 frames"));
   }
+}
+
+TEST_CASE("h5md: from_file honours the length unit of other writers and of older files", "[h5md]") {
+  const auto dir = aggtest::temp_dir("h5md-units");
+  auto make = [&](const std::string& name, const std::string& unit, double scale) {
+    const auto path = (dir / name).string();
+    h5::File f(path, h5::File::Mode::Create);
+    auto pos = f.group("particles/aggregate/position");
+    auto v = pos.create_series("value", {2, 3});
+    const std::vector<double> x{0, 0, 0, scale * 2.0005e-6, 0, 0};
+    v.append(x.data(), x.size());
+    if (!unit.empty()) v.attr("unit", unit);
+    return path;
+  };
+  CHECK(gen::read_h5md(make("metres.h5", "", 1.0), -1).x[1].x() == 2.0005e-6);  // aggflow before nm: no unit
+  CHECK(gen::read_h5md(make("m.h5", "m", 1.0), -1).x[1].x() == 2.0005e-6);
+  CHECK(gen::read_h5md(make("angstrom.h5", "Angstrom", 1e10), -1).x[1].x() == Approx(2.0005e-6).epsilon(1e-15));
+  CHECK_THROWS_WITH(gen::read_h5md(make("furlong.h5", "furlong", 1.0), -1),
+                    Catch::Contains("length unit 'furlong'") && Catch::Contains("nm"));
 }
 
 TEST_CASE("h5md: a file without the position dataset names the dataset", "[h5md]") {

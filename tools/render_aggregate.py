@@ -23,6 +23,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
+import aggflow_outputs  # noqa: E402  (tools/, next to this script)
+
 VIEWS = {"xz": (0, 2, 1), "xy": (0, 1, 2), "yz": (1, 2, 0)}  # (horizontal, vertical, depth towards viewer)
 
 
@@ -81,13 +83,8 @@ def read_csv(path):
 
 
 def read_h5md(path, frame):
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        ds = f["/particles/aggregate/position/value"]
-        x = np.array(ds[frame])
-        r = np.array(f["/particles/aggregate/radius"]) if "/particles/aggregate/radius" in f else None
-    return x, r
+    t = aggflow_outputs.load_trajectory(path, frames=frame)  # in metres, whatever unit the file has
+    return t.position, t.radius
 
 
 def load(path, frame=-1):
@@ -157,7 +154,7 @@ def main():
         x, r = load(a.file, a.frame)
         out = a.out or os.path.splitext(a.file)[0] + ".png"
         fig, ax = plt.subplots(figsize=(5, 5))
-        draw(ax, x, r, a.rp, a.view, label(x, a.rp, os.path.basename(a.file)))
+        draw(ax, x, r, a.rp, a.view, label(x, a.rp, aggflow_outputs.display_path(a.file)))
         fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     fig.savefig(out, dpi=110)

@@ -24,6 +24,8 @@ import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 import matplotlib  # noqa: E402
 
+import aggflow_outputs  # noqa: E402  (tools/, next to this script)
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -55,13 +57,9 @@ def main():
         return ((l0 + np.arange(n) + 0.5) - 0.5 * ntot) * dx / rp
     X, Y, Z = axis(nx, lo[0], nx + 2 * lo[0]), axis(ny, lo[1], ny + 2 * lo[1]), axis(nz, lo[2], nz + 2 * lo[2])
     xs = None
-    tp = os.path.join(a.run_dir, "trajectory.h5")
-    if os.path.exists(tp):
-        with h5py.File(tp, "r") as f:
-            pos = f["particles/aggregate/position"]
-            times = np.array(pos["time"])
-            k = int(np.argmin(np.abs(times - t)))
-            xs = np.array(pos["value"][k]) / rp
+    if os.path.exists(os.path.join(a.run_dir, "trajectory.h5")):
+        traj = aggflow_outputs.load_trajectory(a.run_dir)  # SI (the file stores nm)
+        xs = traj.position[int(np.argmin(np.abs(traj.time - t)))] / rp
     S = P / (gd * rp)
     fig = plt.figure(figsize=(15, 4.8))
     vmax = max(4.0, np.percentile(S, 99.5))
@@ -97,7 +95,7 @@ def main():
     ax3.set_ylabel("y / Rp")
     ax3.set_zlabel("z / Rp")
     ax3.set_title(f"nodes with |v - gd z e_x| > 2 gd Rp ({np.count_nonzero(S > 2.0)})")
-    fig.suptitle(f"{a.run_dir}: t = {t:.4g} s, strain {gd * t:.3g}")
+    fig.suptitle(f"{aggflow_outputs.run_title(a.run_dir)}: t = {t:.4g} s, strain {gd * t:.3g}")
     fig.tight_layout()
     out = a.out or os.path.join(a.run_dir, "perturbation.png")
     fig.savefig(out, dpi=110)

@@ -116,8 +116,8 @@ Dataset Group::create_series(const std::string& name, const std::vector<std::uin
 }
 
 template <class T>
-static void write_fixed(hid loc, const std::string& path, const std::string& name,
-                        const std::vector<std::uint64_t>& dims, const std::vector<T>& data, hid type) {
+static Dataset write_fixed(hid loc, const std::string& path, const std::string& name,
+                           const std::vector<std::uint64_t>& dims, const std::vector<T>& data, hid type) {
   std::vector<hsize_t> d(dims.begin(), dims.end());
   std::size_t n = 1;
   for (auto x : d) n *= x;
@@ -128,14 +128,16 @@ static void write_fixed(hid loc, const std::string& path, const std::string& nam
   Handle ds(check(H5Dcreate2(loc, name.c_str(), type, space.id(), lcpl.id(), H5P_DEFAULT, H5P_DEFAULT),
                   "cannot create dataset " + join(path, name)));
   check_status(H5Dwrite(ds.id(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + join(path, name));
+  return Dataset(std::move(ds), join(path, name));
 }
 
-void Group::write(const std::string& name, const std::vector<std::uint64_t>& dims, const std::vector<double>& data) const {
-  write_fixed(h_.id(), path_, name, dims, data, H5T_NATIVE_DOUBLE);
+Dataset Group::write(const std::string& name, const std::vector<std::uint64_t>& dims,
+                     const std::vector<double>& data) const {
+  return write_fixed(h_.id(), path_, name, dims, data, H5T_NATIVE_DOUBLE);
 }
-void Group::write(const std::string& name, const std::vector<std::uint64_t>& dims,
-                  const std::vector<std::int64_t>& data) const {
-  write_fixed(h_.id(), path_, name, dims, data, H5T_NATIVE_INT64);
+Dataset Group::write(const std::string& name, const std::vector<std::uint64_t>& dims,
+                     const std::vector<std::int64_t>& data) const {
+  return write_fixed(h_.id(), path_, name, dims, data, H5T_NATIVE_INT64);
 }
 
 Dataset Group::open_dataset(const std::string& name) const {
@@ -144,46 +146,62 @@ Dataset Group::open_dataset(const std::string& name) const {
   return Dataset(Handle(check(id, "cannot open dataset " + join(path_, name))), join(path_, name));
 }
 
-void Group::attr(const std::string& name, const std::string& value) const {
-  Handle type(H5Tcopy(H5T_C_S1));
-  H5Tset_size(type.id(), std::max<std::size_t>(1, value.size()));
-  H5Tset_strpad(type.id(), H5T_STR_NULLTERM);
-  Handle space(H5Screate(H5S_SCALAR));
-  if (H5Aexists(h_.id(), name.c_str()) > 0) H5Adelete(h_.id(), name.c_str());
-  Handle a(check(H5Acreate2(h_.id(), name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT), "attribute " + name));
-  check_status(H5Awrite(a.id(), type.id(), value.c_str()), "attribute " + name);
+namespace {
+/// Variable-length UTF-8 string type (see hdf5.hpp).
+Handle utf8_string_type() {
+  Handle type(check(H5Tcopy(H5T_C_S1), "string type"));
+  check_status(H5Tset_size(type.id(), H5T_VARIABLE), "string type");
+  check_status(H5Tset_cset(type.id(), H5T_CSET_UTF8), "string type");
+  return type;
 }
+}  // namespace
 
-template <class T>
-static void write_attr(hid loc, const std::string& name, const T* v, std::size_t n, hid type) {
+// An attribute of n values of `type` (scalar or 1-D); an existing one of the name is replaced.
+static void write_attr(hid loc, const std::string& path, const std::string& name, const void* v, std::size_t n,
+                       bool scalar, hid type) {
   hsize_t d = n;
-  Handle space(n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &d, nullptr));
+  Handle space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &d, nullptr));
   if (H5Aexists(loc, name.c_str()) > 0) H5Adelete(loc, name.c_str());
-  Handle a(check(H5Acreate2(loc, name.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT), "attribute " + name));
-  check_status(H5Awrite(a.id(), type, v), "attribute " + name);
+  const std::string what = "attribute " + name + " on " + path;
+  Handle a(check(H5Acreate2(loc, name.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT), "cannot create " + what));
+  check_status(H5Awrite(a.id(), type, v), "cannot write " + what);
 }
 
-void Group::attr(const std::string& name, double value) const { write_attr(h_.id(), name, &value, 1, H5T_NATIVE_DOUBLE); }
-void Group::attr(const std::string& name, std::int64_t value) const { write_attr(h_.id(), name, &value, 1, H5T_NATIVE_INT64); }
-void Group::attr(const std::string& name, const std::vector<std::int64_t>& value) const {
-  write_attr(h_.id(), name, value.data(), value.size(), H5T_NATIVE_INT64);
+void Object::attr(const std::string& name, const std::string& value) const {
+  const char* s = value.c_str();
+  write_attr(h_.id(), path_, name, &s, 1, true, utf8_string_type().id());
+}
+void Object::attr(const std::string& name, const std::vector<std::string>& value) const {
+  std::vector<const char*> s;
+  for (const auto& v : value) s.push_back(v.c_str());
+  // a list stays a list even of one (H5MD `boundary` has one entry per dimension)
+  write_attr(h_.id(), path_, name, s.data(), s.size(), false, utf8_string_type().id());
+}
+void Object::attr(const std::string& name, double value) const {
+  write_attr(h_.id(), path_, name, &value, 1, true, H5T_NATIVE_DOUBLE);
+}
+void Object::attr(const std::string& name, std::int64_t value) const {
+  write_attr(h_.id(), path_, name, &value, 1, true, H5T_NATIVE_INT64);
+}
+void Object::attr(const std::string& name, const std::vector<std::int64_t>& value) const {
+  write_attr(h_.id(), path_, name, value.data(), value.size(), value.size() == 1, H5T_NATIVE_INT64);
 }
 
-bool Group::has_attr(const std::string& name) const { return H5Aexists(h_.id(), name.c_str()) > 0; }
+bool Object::has_attr(const std::string& name) const { return H5Aexists(h_.id(), name.c_str()) > 0; }
 
-std::string Group::attr_string(const std::string& name) const {
+std::string Object::attr_string(const std::string& name) const {
   Handle a(check(H5Aopen(h_.id(), name.c_str(), H5P_DEFAULT), "no attribute " + name + " on " + path_));
   Handle type(H5Aget_type(a.id()));
-  if (H5Tget_class(type.id()) != H5T_STRING) throw IoError("HDF5: attribute " + name + " is not a string");
+  if (H5Tget_class(type.id()) != H5T_STRING) throw IoError("HDF5: attribute " + name + " on " + path_ + " is not a string");
   if (H5Tis_variable_str(type.id()) > 0) {
     char* s = nullptr;
-    Handle mem(H5Tcopy(H5T_C_S1));
-    H5Tset_size(mem.id(), H5T_VARIABLE);
+    Handle mem = utf8_string_type();
     check_status(H5Aread(a.id(), mem.id(), &s), "read attribute " + name);
     std::string out = s ? s : "";
     H5free_memory(s);
     return out;
   }
+  // fixed-length (files of older aggflow versions and of other writers)
   std::string out(H5Tget_size(type.id()), '\0');
   check_status(H5Aread(a.id(), type.id(), out.data()), "read attribute " + name);
   out.resize(out.find('\0') == std::string::npos ? out.size() : out.find('\0'));
@@ -201,20 +219,20 @@ std::vector<std::uint64_t> Dataset::shape() const {
 template <class T>
 void Dataset::append_impl(const T* data, std::size_t n, hid mem_type) {
   auto dims = shape();
-  if (dims.empty()) throw IoError("HDF5: append to scalar dataset " + name_);
+  if (dims.empty()) throw IoError("HDF5: append to scalar dataset " + path_);
   std::size_t frame = 1;
   for (std::size_t k = 1; k < dims.size(); ++k) frame *= dims[k];
-  if (frame != n) throw Error(fmt::format("HDF5 append to {}: {} values for a frame of {}", name_, n, frame));
+  if (frame != n) throw Error(fmt::format("HDF5 append to {}: {} values for a frame of {}", path_, n, frame));
   std::vector<hsize_t> newdims(dims.begin(), dims.end());
   newdims[0] += 1;
-  check_status(H5Dset_extent(h_.id(), newdims.data()), "extend " + name_);
+  check_status(H5Dset_extent(h_.id(), newdims.data()), "extend " + path_);
   Handle fspace(H5Dget_space(h_.id()));
   std::vector<hsize_t> start(newdims.size(), 0), count(newdims.begin(), newdims.end());
   start[0] = dims[0];
   count[0] = 1;
   check_status(H5Sselect_hyperslab(fspace.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), "select");
   Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr));
-  check_status(H5Dwrite(h_.id(), mem_type, mspace.id(), fspace.id(), H5P_DEFAULT, data), "write " + name_);
+  check_status(H5Dwrite(h_.id(), mem_type, mspace.id(), fspace.id(), H5P_DEFAULT, data), "write " + path_);
 }
 
 void Dataset::append(const double* data, std::size_t n) { append_impl(data, n, H5T_NATIVE_DOUBLE); }
@@ -224,7 +242,7 @@ std::vector<double> Dataset::read_double() const {
   std::size_t n = 1;
   for (auto d : shape()) n *= d;
   std::vector<double> out(n);
-  if (n) check_status(H5Dread(h_.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name_);
+  if (n) check_status(H5Dread(h_.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path_);
   return out;
 }
 
@@ -232,10 +250,10 @@ std::vector<std::int64_t> Dataset::read_int() const {
   std::size_t n = 1;
   for (auto d : shape()) n *= d;
   std::vector<std::int64_t> out(n);
-  if (n) check_status(H5Dread(h_.id(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name_);
+  if (n) check_status(H5Dread(h_.id(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path_);
   return out;
 }
 
-void Dataset::flush() { check_status(H5Dflush(h_.id()), "flush " + name_); }
+void Dataset::flush() { check_status(H5Dflush(h_.id()), "flush " + path_); }
 
 }  // namespace aggflow::h5

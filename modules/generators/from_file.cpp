@@ -101,6 +101,17 @@ LoadedAggregate read_csv(const std::string& path) {
   return out;
 }
 
+/// Units per metre of an H5MD length dataset's `unit` attribute (none: metres, as aggflow wrote
+/// before it wrote nm). A division by an exact power of ten undoes the writer's multiplication.
+double units_per_metre(const h5::Dataset& ds, const std::string& where) {
+  if (!ds.has_attr("unit")) return 1.0;
+  const std::string u = ds.attr_string("unit");
+  static const std::map<std::string, double> known{{"m", 1.0},   {"mm", 1e3},  {"um", 1e6},        {"nm", 1e9},
+                                                   {"A", 1e10}, {"pm", 1e12}, {"Angstrom", 1e10}};
+  if (auto it = known.find(u); it != known.end()) return it->second;
+  throw IoError(fmt::format("{}: length unit '{}' is not one of m, mm, um, nm, Angstrom, pm", where, u));
+}
+
 LoadedAggregate read_h5md(const std::string& path, long long frame) {
   const std::string pos_path = "/particles/aggregate/position/value";
   h5::File f(path, h5::File::Mode::ReadOnly);
@@ -130,15 +141,18 @@ LoadedAggregate read_h5md(const std::string& path, long long frame) {
   }
   LoadedAggregate out;
   out.source = fmt::format("{}:{}[frame {}]", path, pos_path, k);
+  const double per_m = units_per_metre(ds, path + ":" + pos_path);
   for (long long i = 0; i < n; ++i) {
     const std::size_t o = static_cast<std::size_t>(3 * i);
-    Eigen::Vector3d p(all[o], all[o + 1], all[o + 2]);
+    Eigen::Vector3d p = Eigen::Vector3d(all[o], all[o + 1], all[o + 2]) / per_m;
     if (!p.allFinite()) throw IoError(fmt::format("{}:{}: particle {} of frame {} is not finite", path, pos_path, i, k));
     out.x.push_back(p);
   }
   if (f.exists("particles/aggregate/radius")) {
     auto rd = f.open_dataset("particles/aggregate/radius");
     auto r = rd.read_double();
+    const double r_per_m = units_per_metre(rd, path + ":/particles/aggregate/radius");
+    for (double& v : r) v /= r_per_m;
     if (static_cast<long long>(r.size()) != n)
       throw IoError(fmt::format("{}:/particles/aggregate/radius: {} radii for {} particles", path, r.size(), n));
     for (double v : r)

@@ -2,12 +2,12 @@
 // Layout: docs/aggregates.md "H5MD layout".
 #include "modules/output/h5md.hpp"
 
+#include "aggflow/build_info.hpp"
 #include "aggflow/error.hpp"
 #include "modules/observables/morphology.hpp"
 #include "modules/observables/morphology_observable.hpp"
 
 #include <fmt/format.h>
-#include <hdf5.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -17,32 +17,9 @@
 namespace aggflow::outputs {
 
 namespace {
-/// Fixed-length string array attribute (H5MD `boundary`), via the C API: the RAII layer has only
-/// scalar string attributes.
-void string_array_attr(const h5::Group& g, const std::string& name, const std::vector<std::string>& v) {
-  std::size_t len = 1;
-  for (const auto& s : v) len = std::max(len, s.size() + 1);
-  std::vector<char> buf(len * v.size(), '\0');
-  for (std::size_t k = 0; k < v.size(); ++k) std::copy(v[k].begin(), v[k].end(), buf.begin() + static_cast<std::ptrdiff_t>(k * len));
-  h5::Handle type(H5Tcopy(H5T_C_S1));
-  H5Tset_size(type.id(), len);
-  H5Tset_strpad(type.id(), H5T_STR_NULLTERM);
-  hsize_t dims = v.size();
-  h5::Handle space(H5Screate_simple(1, &dims, nullptr));
-  h5::Handle a(H5Acreate2(g.id(), name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT));
-  if (!a.valid() || H5Awrite(a.id(), type.id(), buf.data()) < 0)
-    throw IoError(fmt::format("HDF5: cannot write attribute {} on {}", name, g.path()));
-}
-/// Scalar string attribute on any object (the RAII layer has it on groups only): H5MD puts `unit`
-/// on the `value` dataset.
-void string_attr(h5::hid obj, const std::string& name, const std::string& value) {
-  h5::Handle type(H5Tcopy(H5T_C_S1));
-  H5Tset_size(type.id(), std::max<std::size_t>(1, value.size()));
-  H5Tset_strpad(type.id(), H5T_STR_NULLTERM);
-  h5::Handle space(H5Screate(H5S_SCALAR));
-  h5::Handle a(H5Acreate2(obj, name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT));
-  if (!a.valid() || H5Awrite(a.id(), type.id(), value.c_str()) < 0) throw IoError("HDF5: cannot write attribute " + name);
-}
+// Lengths in nanometres: the H5MD units module allows any SI-prefixed unit, and MDAnalysis'
+// H5MD reader knows nm (and Angstrom, pm, fm) but not m. Everything else is in SI base units.
+constexpr double kNmPerM = 1e9;
 }  // namespace
 
 void H5md::declare(ParamDecl& d) {
@@ -112,27 +89,28 @@ void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& r
   h5md.group("author").attr("name", author);
   auto creator = h5md.group("creator");
   creator.attr("name", std::string("aggflow"));
-  creator.attr("version", std::string("0.1.0"));
+  creator.attr("version", std::string(AGGFLOW_VERSION_STRING));
 
   auto agg = f.group("particles/aggregate");
   auto box = agg.group("box");
   box.attr("dimension", std::int64_t{3});
-  string_array_attr(box, "boundary", {"none", "none", "none"});
+  box.attr("boundary", std::vector<std::string>{"none", "none", "none"});
   // Fixed (time-independent) data: a plain dataset (H5MD 1.1 §"time-independent data").
-  agg.write("radius", {n_}, st.radius);
-  agg.write("mass", {n_}, st.mass);
+  std::vector<double> radius_nm(st.radius);
+  for (auto& r : radius_nm) r *= kNmPerM;
+  agg.write("radius", {n_}, radius_nm).attr("unit", std::string("nm"));
+  agg.write("mass", {n_}, st.mass).attr("unit", std::string("kg"));
   const std::vector<std::uint64_t> vec_shape{n_, 3};
   pos_ = make_series(agg.group("position"), vec_shape, false);
   vel_ = make_series(agg.group("velocity"), vec_shape, false);
   omega_ = make_series(agg.group("angular_velocity"), vec_shape, false);
-  // H5MD units module: `unit` on each value (and time) dataset, SI.
+  // H5MD units module: `unit` on each value and time dataset (lengths in nm, the rest SI).
   auto units = h5md.group("modules/units");
   units.attr("version", std::vector<std::int64_t>{1, 0});
   units.attr("system", std::string("SI"));
-  string_attr(pos_.value.id(), "unit", "m");
-  string_attr(vel_.value.id(), "unit", "m s-1");
-  string_attr(omega_.value.id(), "unit", "s-1");
-  for (Series* ser : {&pos_, &vel_, &omega_}) string_attr(ser->time.id(), "unit", "s");
+  pos_.value.attr("unit", std::string("nm"));
+  vel_.value.attr("unit", std::string("m s-1"));
+  omega_.value.attr("unit", std::string("s-1"));
 
   // Bonds per frame: H5MD connectivity, pairs of particle indices padded with -1 to [6N, 2].
   auto con = f.group("connectivity/aggregate");
@@ -145,10 +123,10 @@ void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& r
   auto obs = f.group("observables");
   df_ = make_series(obs.group("df"), {}, false);
   rg_ = make_series(obs.group("rg"), {}, false);
-  string_attr(rg_.value.id(), "unit", "m");
+  rg_.value.attr("unit", std::string("nm"));
   clusters_ = make_series(obs.group("n_clusters"), {}, true);
   nbonds_ = make_series(obs.group("n_bonds"), {}, true);
-  for (Series* ser : {&bonds_, &df_, &rg_, &clusters_, &nbonds_}) string_attr(ser->time.id(), "unit", "s");
+  for (Series* ser : {&pos_, &vel_, &omega_, &bonds_, &df_, &rg_, &clusters_, &nbonds_}) ser->time.attr("unit", std::string("s"));
 
   auto par = f.group("parameters");
   par.attr("config", resolved_config.dump());
@@ -168,14 +146,14 @@ void H5md::write(const ParticleState& s, const Clock& c, const PairView& /*pairs
   if (c.step == last_step_) return;  // the loop may call again at the end on an output step
   if (s.size() != n_) throw Error(fmt::format("h5md: particle count changed from {} to {}", n_, s.size()));
   std::vector<double> buf(3 * n_);
-  auto put = [&](const std::vector<Eigen::Vector3d>& v, Series& ser) {
+  auto put = [&](const std::vector<Eigen::Vector3d>& v, Series& ser, double scale) {
     for (std::size_t i = 0; i < n_; ++i)
-      for (int k = 0; k < 3; ++k) buf[3 * i + static_cast<std::size_t>(k)] = v[i][k];
+      for (int k = 0; k < 3; ++k) buf[3 * i + static_cast<std::size_t>(k)] = scale * v[i][k];
     ser.append(c.step, c.time, buf.data(), buf.size());
   };
-  put(s.x, pos_);
-  put(s.v, vel_);
-  put(s.omega, omega_);
+  put(s.x, pos_, kNmPerM);
+  put(s.v, vel_, 1.0);
+  put(s.omega, omega_, 1.0);
   // Bonds from the positions (not from the neighbour list, whose cut-off may be shorter).
   const auto b = morphology::bonds(s.x, s.radius, bond_gap_);
   std::vector<std::int64_t> pairs(2 * max_bonds_, -1);
@@ -189,7 +167,8 @@ void H5md::write(const ParticleState& s, const Clock& c, const PairView& /*pairs
   const double rg = morphology::radius_of_gyration(s.x);
   const double df = morphology::solve_fractal_dimension(static_cast<double>(n_), rg / rp_).value_or_nan();
   df_.append(c.step, c.time, &df, 1);
-  rg_.append(c.step, c.time, &rg, 1);
+  const double rg_nm = kNmPerM * rg;
+  rg_.append(c.step, c.time, &rg_nm, 1);
   const std::int64_t nc64 = nc, nb64 = static_cast<std::int64_t>(b.size());
   clusters_.append(c.step, c.time, &nc64, 1);
   nbonds_.append(c.step, c.time, &nb64, 1);

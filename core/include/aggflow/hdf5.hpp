@@ -2,6 +2,9 @@
 // A small RAII layer over the HDF5 C API (1.10). Handles close themselves; every failing call
 // throws IoError naming the file and object. Enough for H5MD particle output, fields and reading
 // them back; not a general binding.
+//
+// Strings are written as variable-length UTF-8, the type h5py hands back as `str` and that H5MD
+// readers (MDAnalysis) compare against their tables; fixed-length ones come back as bytes.
 
 #include "aggflow/error.hpp"
 
@@ -32,50 +35,15 @@ class Handle {
   hid id_ = -1;
 };
 
-class Group;
-
-/// A dataset of doubles or 64-bit integers with an unlimited first dimension (time frames).
-class Dataset {
+/// A group or a dataset: what carries attributes.
+class Object {
  public:
-  Dataset() = default;
-  Dataset(Handle h, std::string name) : h_(std::move(h)), name_(std::move(name)) {}
-  hid id() const { return h_.id(); }
-  /// Shape of the dataset.
-  std::vector<std::uint64_t> shape() const;
-  /// Append one frame (shape[1:] elements) along the first dimension.
-  void append(const double* data, std::size_t n);
-  void append(const std::int64_t* data, std::size_t n);
-  /// Read everything (row-major).
-  std::vector<double> read_double() const;
-  std::vector<std::int64_t> read_int() const;
-  void flush();
-  const std::string& name() const { return name_; }
-
- private:
-  template <class T>
-  void append_impl(const T* data, std::size_t n, hid mem_type);
-  Handle h_;
-  std::string name_;
-};
-
-class Group {
- public:
-  Group() = default;
-  Group(Handle h, std::string path) : h_(std::move(h)), path_(std::move(path)) {}
+  Object() = default;
+  Object(Handle h, std::string path) : h_(std::move(h)), path_(std::move(path)) {}
   hid id() const { return h_.id(); }
   const std::string& path() const { return path_; }
-  /// Open or create a sub-group (intermediate groups are created too).
-  Group group(const std::string& name) const;
-  bool exists(const std::string& name) const;
-  Group open_group(const std::string& name) const;
-  /// Extendable dataset: `frame_shape` are the dimensions after the unlimited first one.
-  Dataset create_series(const std::string& name, const std::vector<std::uint64_t>& frame_shape, bool integer = false,
-                        std::size_t chunk_frames = 64) const;
-  /// Fixed dataset written at once (shape: dims; data row-major).
-  void write(const std::string& name, const std::vector<std::uint64_t>& dims, const std::vector<double>& data) const;
-  void write(const std::string& name, const std::vector<std::uint64_t>& dims, const std::vector<std::int64_t>& data) const;
-  Dataset open_dataset(const std::string& name) const;
   void attr(const std::string& name, const std::string& value) const;
+  void attr(const std::string& name, const std::vector<std::string>& value) const;
   void attr(const std::string& name, double value) const;
   void attr(const std::string& name, std::int64_t value) const;
   void attr(const std::string& name, const std::vector<std::int64_t>& value) const;
@@ -85,6 +53,43 @@ class Group {
  protected:
   Handle h_;
   std::string path_;
+};
+
+/// A dataset of doubles or 64-bit integers with an unlimited first dimension (time frames).
+class Dataset : public Object {
+ public:
+  using Object::Object;
+  /// Shape of the dataset.
+  std::vector<std::uint64_t> shape() const;
+  /// Append one frame (shape[1:] elements) along the first dimension.
+  void append(const double* data, std::size_t n);
+  void append(const std::int64_t* data, std::size_t n);
+  /// Read everything (row-major).
+  std::vector<double> read_double() const;
+  std::vector<std::int64_t> read_int() const;
+  void flush();
+  const std::string& name() const { return path_; }
+
+ private:
+  template <class T>
+  void append_impl(const T* data, std::size_t n, hid mem_type);
+};
+
+class Group : public Object {
+ public:
+  using Object::Object;
+  /// Open or create a sub-group (intermediate groups are created too).
+  Group group(const std::string& name) const;
+  bool exists(const std::string& name) const;
+  Group open_group(const std::string& name) const;
+  /// Extendable dataset: `frame_shape` are the dimensions after the unlimited first one.
+  Dataset create_series(const std::string& name, const std::vector<std::uint64_t>& frame_shape, bool integer = false,
+                        std::size_t chunk_frames = 64) const;
+  /// Fixed dataset written at once (shape: dims; data row-major).
+  Dataset write(const std::string& name, const std::vector<std::uint64_t>& dims, const std::vector<double>& data) const;
+  Dataset write(const std::string& name, const std::vector<std::uint64_t>& dims,
+                const std::vector<std::int64_t>& data) const;
+  Dataset open_dataset(const std::string& name) const;
 };
 
 class File : public Group {
