@@ -1,6 +1,7 @@
 #include "aggflow/config.hpp"
 
 #include "aggflow/plugin.hpp"
+#include "aggflow/yaml_file.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -102,9 +103,7 @@ struct Decoder {
     }
     const std::string top = path.substr(0, path.find_first_of(".["));
     if (defaulted.count(top)) return {"<default " + top + " block>", 0, 0};
-    auto m = n.Mark();
-    if (m.line < 0) return {file, 0, 0};
-    return {file, m.line + 1, m.column + 1};
+    return aggflow::mark_of(file, n);
   }
   void error(const SourceMark& m, const std::string& msg) { diags.push_back({m.str(), msg}); }
   void error(const YAML::Node& n, const std::string& path, const std::string& msg) { error(mark_of(n, path), msg); }
@@ -308,8 +307,7 @@ std::string normalise(const std::vector<std::string>& toks) {
   return s;
 }
 
-void apply_override(YAML::Node& root, const std::string& text, int k, Decoder& dec) {
-  const SourceMark here{fmt::format("--set #{} '{}'", k + 1, text), 1, 1};
+void apply_override(YAML::Node& root, const std::string& text, const SourceMark& here, Decoder& dec) {
   auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
     dec.error(here, "an override must read key.path=value (e.g. --set run.duration_strain=0)");
@@ -378,7 +376,12 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
   dec.check_duplicates(root, "");
   // Defaults first, so that --set can reach into a block the file does not name.
   merge_defaults(root, YAML::Load(default_config_yaml()), dec.defaulted);
-  for (std::size_t k = 0; k < opt.overrides.size(); ++k) apply_override(root, opt.overrides[k], static_cast<int>(k), dec);
+  for (std::size_t k = 0; k < opt.overrides.size(); ++k) {
+    const SourceMark here = k < opt.override_marks.size() && !opt.override_marks[k].file.empty()
+                                ? opt.override_marks[k]
+                                : SourceMark{fmt::format("--set #{} '{}'", k + 1, opt.overrides[k]), 1, 1};
+    apply_override(root, opt.overrides[k], here, dec);
+  }
 
   // Plugins first: they may register the types named below.
   const std::string base_dir = std::filesystem::path(name).parent_path().string();
@@ -463,27 +466,11 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
 }  // namespace
 
 RunConfig load_config(const std::string& file, const LoadOptions& opt, Registries& reg) {
-  YAML::Node root;
-  if (!std::filesystem::exists(file)) throw ConfigError(file + ":1:1", "no such config file");
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}:{}", file, e.mark.line + 1, e.mark.column + 1),
-                      "YAML syntax error: " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file + ":1:1", "cannot read the config file");
-  }
-  return load_impl(root, file, opt, reg);
+  return load_impl(load_yaml_file(file), file, opt, reg);
 }
 
 RunConfig load_config_string(const std::string& yaml, const std::string& name, const LoadOptions& opt, Registries& reg) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}:{}", name, e.mark.line + 1, e.mark.column + 1), "YAML syntax error: " + e.msg);
-  }
-  return load_impl(root, name, opt, reg);
+  return load_impl(load_yaml_string(yaml, name), name, opt, reg);
 }
 
 }  // namespace aggflow

@@ -28,29 +28,44 @@ std::string yaml_text(const YAML::Node& n) {
   return e.c_str();
 }
 
-std::vector<std::string> parse_sets(const YAML::Node& n, const std::string& where) {
-  std::vector<std::string> out;
+std::vector<Override> parse_sets(const YAML::Node& n, const fs::path& file) {
+  std::vector<Override> out;
   if (!n || n.IsNull()) return out;
   if (n.IsSequence()) {
     for (const auto& s : n) {
       if (!s.IsScalar() || s.Scalar().find('=') == std::string::npos)
-        throw ConfigError(where, "a `set:` list item must be a string 'key.path=value'");
-      out.push_back(s.Scalar());
+        throw ConfigError(where(file, s), "a `set:` list item must be a string 'key.path=value'");
+      out.push_back({s.Scalar(), mark_of(file.string(), s)});
     }
   } else if (n.IsMap()) {
-    for (const auto& kv : n) out.push_back(kv.first.Scalar() + "=" + yaml_text(kv.second));
+    for (const auto& kv : n) out.push_back({kv.first.Scalar() + "=" + yaml_text(kv.second), mark_of(file.string(), kv.second)});
   } else {
-    throw ConfigError(where, "`set:` must be a list of 'key.path=value' strings or a mapping key.path: value");
+    throw ConfigError(where(file, n), "`set:` must be a list of 'key.path=value' strings or a mapping key.path: value");
   }
   return out;
 }
 
-void flatten_overlay(const YAML::Node& n, const std::string& prefix, std::vector<std::string>& out) {
+void flatten_overlay(const YAML::Node& n, const std::string& prefix, const fs::path& file, std::vector<Override>& out) {
   if (n.IsMap()) {
-    for (const auto& kv : n) flatten_overlay(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar(), out);
+    for (const auto& kv : n)
+      flatten_overlay(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar(), file, out);
   } else if (!prefix.empty()) {
-    out.push_back(prefix + "=" + yaml_text(n));
+    out.push_back({prefix + "=" + yaml_text(n), mark_of(file.string(), n)});
   }
+}
+
+int jobs_of(const YAML::Node& root, const fs::path& file) {
+  const YAML::Node j = root["jobs"];
+  if (!j) return 0;
+  int n = 0;
+  if (!j.IsScalar() || !YAML::convert<int>::decode(j, n) || n < 1)
+    throw ConfigError(where(file, j), "`jobs:` must be a positive integer (cases run at once), got '" + yaml_text(j) + "'");
+  return n;
+}
+
+std::string study_kind(const YAML::Node& root) {
+  if (!root.IsMap() || !root["base"]) return "";
+  return root["variants"] ? "compare" : "sweep";
 }
 
 std::string sanitize_id(const std::string& s) {

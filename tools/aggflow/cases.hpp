@@ -4,7 +4,7 @@
 // The runner keeps N subprocesses going, records each one's outcome and never lets one case's
 // failure (exit code, signal, numerical blow-up) stop the others (docs/studies.md).
 
-#include <yaml-cpp/yaml.h>
+#include "aggflow/yaml_file.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -17,11 +17,38 @@ namespace aggflow::batch {
 
 namespace fs = std::filesystem;
 
+/// One `key.path=value` override of a case and where the sweep or compare file gives it.
+struct Override {
+  std::string set;
+  SourceMark mark;
+};
+
 struct Case {
   std::string id;                 ///< directory name under cases/ and the `case` column
   std::vector<std::string> sets;  ///< `key.path=value` overrides, in order (common ones first)
+  std::vector<SourceMark> marks;  ///< where each of `sets` was written (same order)
   nlohmann::json axes = nlohmann::json::object();  ///< axis key -> value (as given), for reports
+  void add(const Override& o) {
+    sets.push_back(o.set);
+    marks.push_back(o.mark);
+  }
 };
+
+/// A sweep or compare file expanded into its cases (formats: docs/studies.md).
+struct StudyFile {
+  std::string kind;  ///< "sweep" or "compare"
+  fs::path file, base;
+  std::vector<Case> cases;
+  int jobs = 0;  ///< the file's `jobs:` (0: not given)
+};
+
+/// "compare" for a YAML map with `base:` and `variants:`, "sweep" for one with `base:` otherwise,
+/// "" for anything else (a run config has no `base:`).
+std::string study_kind(const YAML::Node& root);
+/// Parse and expand a sweep file (throws ConfigError at FILE:LINE:COLUMN).
+StudyFile load_sweep(const fs::path& file);
+/// Parse and expand a compare file (throws ConfigError at FILE:LINE:COLUMN).
+StudyFile load_compare(const fs::path& file);
 
 /// What became of one case. `state`: done (status completed/stopped), failed, interrupted, pending.
 struct Record {
@@ -40,14 +67,14 @@ struct RunnerOptions {
 /// YAML value -> the text `--set key=value` takes (scalars as written, other nodes in flow style).
 std::string yaml_text(const YAML::Node& n);
 /// "FILE:LINE:COLUMN" of a node of file f (for diagnostics).
-inline std::string mark_of(const fs::path& f, const YAML::Node& n) {
-  const auto m = n.Mark();
-  return f.string() + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-}
-/// A `set:` block: a list of "key=value" strings or a mapping key: value (YAML values).
-std::vector<std::string> parse_sets(const YAML::Node& n, const std::string& where);
-/// A config overlay (mapping) flattened to overrides: maps merge key by key, lists and scalars replace.
-void flatten_overlay(const YAML::Node& n, const std::string& prefix, std::vector<std::string>& out);
+inline std::string where(const fs::path& f, const YAML::Node& n) { return mark_of(f.string(), n).str(); }
+/// A `set:` block of `file`: a list of "key=value" strings or a mapping key: value (YAML values).
+std::vector<Override> parse_sets(const YAML::Node& n, const fs::path& file);
+/// A config overlay (mapping) of `file` flattened to overrides: maps merge key by key, lists and
+/// scalars replace.
+void flatten_overlay(const YAML::Node& n, const std::string& prefix, const fs::path& file, std::vector<Override>& out);
+/// The `jobs:` of a sweep or compare file: 0 when absent, else a positive integer.
+int jobs_of(const YAML::Node& root, const fs::path& file);
 /// Characters allowed in a case id: [A-Za-z0-9.+-_]; others become '-'.
 std::string sanitize_id(const std::string& s);
 

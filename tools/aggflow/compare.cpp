@@ -22,8 +22,6 @@ using batch::Record;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-const auto& at = batch::mark_of;
-
 // Summary fields of the table, in order (those a run lacks are left empty; LBM runs add the last two).
 const std::vector<std::string> kFields{"status",          "df_initial",         "df_final",       "df_mean_last_rotation",
                                        "broke",           "breakage_time_s",    "df_before_breakage", "steps",
@@ -40,56 +38,66 @@ std::string cell(const json& v) {
 }
 }  // namespace
 
-int compare_command(const BatchArgs& a) {
-  const fs::path file = a.file;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw IoError("cannot read compare file '" + file.string() + "'");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1), e.msg);
-  }
+namespace batch {
+
+StudyFile load_compare(const fs::path& file) {
+  const YAML::Node root = load_yaml_file(file.string(), "compare file");
   static const std::set<std::string> known{"description", "base", "set", "variants", "jobs"};
   if (!root.IsMap()) throw ConfigError(file.string() + ":1:1", "a compare file is a mapping with `base:` and `variants:`");
   for (const auto& kv : root)
     if (!known.count(kv.first.Scalar()))
-      throw ConfigError(at(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a compare file; allowed: description, base, set, variants, jobs");
-  if (!root["base"]) throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the compare file) is required");
-  const fs::path base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
-  if (!fs::exists(base)) throw ConfigError(at(file, root["base"]), "base config '" + base.string() + "' does not exist");
-  const auto common = batch::parse_sets(root["set"], at(file, root["set"]));
+      throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a compare file; allowed: description, base, set, variants, jobs");
+  if (!root["base"] || !root["base"].IsScalar())
+    throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the compare file) is required");
+  StudyFile st;
+  st.kind = "compare";
+  st.file = file;
+  st.base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
+  if (!fs::exists(st.base)) throw ConfigError(where(file, root["base"]), "base config '" + st.base.string() + "' does not exist");
+  st.jobs = jobs_of(root, file);
+  const auto common = parse_sets(root["set"], file);
   const auto& vs = root["variants"];
   if (!vs || !vs.IsSequence() || vs.size() == 0)
-    throw ConfigError(file.string() + ":1:1", "`variants:` is a non-empty list of {name, set: ..., overlay: FILE or {...}}");
-  std::vector<Case> cases;
+    throw ConfigError(vs ? where(file, vs) : file.string() + ":1:1",
+                      "`variants:` is a non-empty list of {name, set: ..., overlay: FILE or {...}}");
   std::set<std::string> names;
   for (const auto& v : vs) {
-    if (!v.IsMap() || !v["name"]) throw ConfigError(at(file, v), "a variant needs a `name:`");
+    if (!v.IsMap() || !v["name"]) throw ConfigError(where(file, v), "a variant needs a `name:`");
     for (const auto& kv : v)
       if (kv.first.Scalar() != "name" && kv.first.Scalar() != "set" && kv.first.Scalar() != "overlay")
-        throw ConfigError(at(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a variant; allowed: name, set, overlay");
+        throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a variant; allowed: name, set, overlay");
     Case c;
-    c.id = batch::sanitize_id(v["name"].Scalar());
-    if (!names.insert(c.id).second) throw ConfigError(at(file, v["name"]), "duplicate variant name '" + c.id + "'");
-    c.sets = common;
+    c.id = sanitize_id(v["name"].Scalar());
+    if (!names.insert(c.id).second) throw ConfigError(where(file, v["name"]), "duplicate variant name '" + c.id + "'");
+    for (const auto& o : common) c.add(o);
     if (const auto& ov = v["overlay"]) {
+      // inline (marks in the compare file) or a file of its own (marks in that file)
       YAML::Node o = ov;
+      fs::path in = file;
       if (ov.IsScalar()) {
-        const fs::path p = file.parent_path() / ov.Scalar();
-        try {
-          o = YAML::LoadFile(p.string());
-        } catch (const YAML::Exception&) {
-          throw ConfigError(at(file, ov), "cannot read overlay '" + p.string() + "'");
-        }
+        in = (file.parent_path() / ov.Scalar()).lexically_normal();
+        if (!fs::exists(in)) throw ConfigError(where(file, ov), "overlay '" + in.string() + "' does not exist");
+        o = load_yaml_file(in.string(), "overlay file");
       }
-      if (!o.IsMap()) throw ConfigError(at(file, ov), "an overlay is a config mapping (or a YAML file holding one)");
-      batch::flatten_overlay(o, "", c.sets);
+      if (!o.IsMap()) throw ConfigError(where(file, ov), "an overlay is a config mapping (or a YAML file holding one)");
+      std::vector<Override> flat;
+      flatten_overlay(o, "", in, flat);
+      for (const auto& f : flat) c.add(f);
     }
-    for (const auto& s : batch::parse_sets(v["set"], at(file, v["set"] ? v["set"] : v))) c.sets.push_back(s);
+    for (const auto& o : parse_sets(v["set"], file)) c.add(o);
     c.axes["variant"] = c.id;
-    cases.push_back(std::move(c));
+    st.cases.push_back(std::move(c));
   }
+  return st;
+}
+
+}  // namespace batch
+
+int compare_command(const BatchArgs& a) {
+  const fs::path file = a.file;
+  const batch::StudyFile st = batch::load_compare(file);
+  const fs::path& base = st.base;
+  const std::vector<Case>& cases = st.cases;
   if (a.dry_run) {
     json j = {{"base", base.string()}, {"cases", json::array()}};
     for (const auto& c : cases) j["cases"].push_back({{"id", c.id}, {"sets", c.sets}});
@@ -102,7 +110,7 @@ int compare_command(const BatchArgs& a) {
   o.base_config = base;
   o.global_args = a.global_args;
   o.out_dir = out;
-  o.jobs = a.jobs > 0 ? a.jobs : (root["jobs"] ? root["jobs"].as<int>() : static_cast<int>(cases.size()));
+  o.jobs = a.jobs > 0 ? a.jobs : (st.jobs > 0 ? st.jobs : static_cast<int>(cases.size()));
   std::error_code ec;
   fs::create_directories(out / "cases", ec);
   if (ec) throw IoError("cannot create output directory '" + out.string() + "': " + ec.message());

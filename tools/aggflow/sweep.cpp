@@ -37,8 +37,6 @@ using batch::Record;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-const auto& where = batch::mark_of;
-
 // Short names of the study's axes in case ids; other keys use their last path component.
 std::string short_key(const std::string& key) {
   static const std::map<std::string, std::string> k{{"study.aggregate", "a"},   {"study.ffp_max_N", "ffp"},
@@ -61,17 +59,18 @@ struct Axis {
   std::size_t size() const { return values.empty() ? 0 : values[0].size(); }
 };
 
-struct Sweep {
-  fs::path file, base;
-  std::vector<std::string> common;
-  std::vector<Case> cases;
-  int jobs = 1;
-};
+std::optional<double> number(const std::string& text) {
+  try {
+    return std::stod(text);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
 
 // Reads the value of `key` for a case: its own overrides, then the common ones, then the base config.
 std::optional<double> lookup_real(const std::string& key, const std::vector<std::string>& sets, const YAML::Node& base) {
   for (auto it = sets.rbegin(); it != sets.rend(); ++it)
-    if (it->rfind(key + "=", 0) == 0) return std::stod(it->substr(key.size() + 1));
+    if (it->rfind(key + "=", 0) == 0) return number(it->substr(key.size() + 1));
   YAML::Node n = YAML::Clone(base);
   std::stringstream ss(key);
   std::string part;
@@ -80,32 +79,30 @@ std::optional<double> lookup_real(const std::string& key, const std::vector<std:
     n = n[part];
   }
   if (!n.IsScalar()) return std::nullopt;
-  return n.as<double>();
+  return number(n.Scalar());
 }
 
-Sweep load_sweep(const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw IoError("cannot read sweep file '" + file.string() + "'");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1), e.msg);
-  }
+}  // namespace
+
+namespace batch {
+
+StudyFile load_sweep(const fs::path& file) {
+  const YAML::Node root = load_yaml_file(file.string(), "sweep file");
   if (!root.IsMap()) throw ConfigError(file.string() + ":1:1", "a sweep file is a mapping with `base:` and `axes:`");
   static const std::set<std::string> known{"description", "base", "set", "axes", "zip", "cases", "jobs"};
   for (const auto& kv : root)
     if (!known.count(kv.first.Scalar()))
       throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() +
                                                    "' in a sweep file; allowed: description, base, set, axes, zip, cases, jobs");
-  Sweep sw;
+  StudyFile sw;
+  sw.kind = "sweep";
   sw.file = file;
   if (!root["base"] || !root["base"].IsScalar()) throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the sweep file) is required");
   sw.base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
   if (!fs::exists(sw.base)) throw ConfigError(where(file, root["base"]), "base config '" + sw.base.string() + "' does not exist");
-  sw.common = batch::parse_sets(root["set"], where(file, root["set"]));
-  if (root["jobs"]) sw.jobs = root["jobs"].as<int>();
-  const YAML::Node base = YAML::LoadFile(sw.base.string());
+  const std::vector<Override> common = parse_sets(root["set"], file);
+  sw.jobs = jobs_of(root, file);
+  const YAML::Node base = load_yaml_file(sw.base.string());
 
   std::vector<Axis> axes;
   if (const auto& ax = root["axes"]) {
@@ -140,33 +137,38 @@ Sweep load_sweep(const fs::path& file) {
     std::vector<std::size_t> idx(axes.size(), 0);
     while (true) {
       Case c;
-      c.sets = sw.common;
+      for (const auto& o : common) c.add(o);
       std::vector<std::string> id;
-      std::optional<double> fn_N, ft_N;
+      std::optional<std::pair<double, YAML::Node>> fn_N, ft_N;
       for (std::size_t a = 0; a < axes.size(); ++a)
         for (std::size_t k = 0; k < axes[a].keys.size(); ++k) {
           const std::string& key = axes[a].keys[k];
           const YAML::Node& v = axes[a].values[k][idx[a]];
-          const std::string text = batch::yaml_text(v);
+          const std::string text = yaml_text(v);
           c.axes[key] = text;
           std::string val = text;
           if (key == "study.aggregate" && text.size() == 1) val = "0" + text;  // a01..a10 sort as numbers
           id.push_back(short_key(key) + val);
-          if (key == "study.fn_max_N") fn_N = v.as<double>();
-          else if (key == "study.ft_max_N") ft_N = v.as<double>();
-          else c.sets.push_back(key + "=" + text);
+          if (key == "study.fn_max_N" || key == "study.ft_max_N") {
+            const auto n = number(text);
+            if (!n || *n <= 0) throw ConfigError(where(file, v), key + " must be a force in N (a positive number), got '" + text + "'");
+            (key == "study.fn_max_N" ? fn_N : ft_N) = std::pair{*n, v};
+          } else {
+            c.add({key + "=" + text, mark_of(file.string(), v)});
+          }
         }
       // (Fn)max, (Ft)max in N (sweep-only keys): the ratios follow from this case's (Ff/p)max.
       if (fn_N || ft_N) {
         auto ffp = lookup_real("study.ffp_max_N", c.sets, base);
         if (!ffp || *ffp <= 0)
-          throw ConfigError(file.string() + ":1:1", "study.fn_max_N/ft_max_N axes need study.ffp_max_N (axis, set: or base config)");
-        if (fn_N) c.sets.push_back("study.fn_ratio=" + fmt6(*fn_N / *ffp));
-        if (ft_N) c.sets.push_back("study.ft_ratio=" + fmt6(*ft_N / *ffp));
+          throw ConfigError(where(file, (fn_N ? fn_N : ft_N)->second),
+                            "study.fn_max_N/ft_max_N axes need study.ffp_max_N (axis, set: or base config)");
+        if (fn_N) c.add({"study.fn_ratio=" + fmt6(fn_N->first / *ffp), mark_of(file.string(), fn_N->second)});
+        if (ft_N) c.add({"study.ft_ratio=" + fmt6(ft_N->first / *ffp), mark_of(file.string(), ft_N->second)});
       }
       std::string s;
       for (const auto& p : id) s += (s.empty() ? "" : "_") + p;
-      c.id = batch::sanitize_id(s);
+      c.id = sanitize_id(s);
       sw.cases.push_back(std::move(c));
       bool more = false;
       for (std::size_t a = axes.size(); a-- > 0;) {
@@ -183,13 +185,13 @@ Sweep load_sweep(const fs::path& file) {
     if (!cs.IsSequence()) throw ConfigError(where(file, cs), "`cases:` is a list of {id: NAME, set: ...}");
     for (const auto& n : cs) {
       Case c;
-      c.sets = sw.common;
+      for (const auto& o : common) c.add(o);
       if (!n.IsMap() || !n["id"]) throw ConfigError(where(file, n), "a case needs an `id:`");
-      c.id = batch::sanitize_id(n["id"].Scalar());
-      for (const auto& s : batch::parse_sets(n["set"], where(file, n["set"] ? n["set"] : n))) {
-        c.sets.push_back(s);
-        const auto eq = s.find('=');
-        c.axes[s.substr(0, eq)] = s.substr(eq + 1);
+      c.id = sanitize_id(n["id"].Scalar());
+      for (const auto& o : parse_sets(n["set"], file)) {
+        c.add(o);
+        const auto eq = o.set.find('=');
+        c.axes[o.set.substr(0, eq)] = o.set.substr(eq + 1);
       }
       sw.cases.push_back(std::move(c));
     }
@@ -200,6 +202,10 @@ Sweep load_sweep(const fs::path& file) {
     if (int n = seen[c.id]++; n > 0) c.id += "_" + std::to_string(n + 1);
   return sw;
 }
+
+}  // namespace batch
+
+namespace {
 
 const char* kResultsHeader = "case,aggregate,ffp_max_N,fn_ratio,ft_ratio,outcome,mean_df,breakage_time_s,df_before_breakage\n";
 
@@ -259,7 +265,7 @@ int sweep_command(const BatchArgs& a) {
   // Handlers again after MPI_Init, which may install its own.
   std::signal(SIGINT, [](int) { Simulation::interrupt_flag().store(true); });
   std::signal(SIGTERM, [](int) { Simulation::interrupt_flag().store(true); });
-  const Sweep sw = load_sweep(a.file);
+  const batch::StudyFile sw = batch::load_sweep(a.file);
   if (a.dry_run) {
     if (mpi.rank == 0) {
       json j = {{"base", sw.base.string()}, {"cases", json::array()}};
@@ -278,7 +284,7 @@ int sweep_command(const BatchArgs& a) {
   o.base_config = sw.base;
   o.global_args = a.global_args;
   o.out_dir = out;
-  o.jobs = a.jobs > 0 ? a.jobs : (mpi.on ? 1 : sw.jobs);
+  o.jobs = a.jobs > 0 ? a.jobs : (mpi.on ? 1 : std::max(1, sw.jobs));
   std::error_code ec;
   fs::create_directories(out / "cases", ec);
   if (ec) throw IoError("cannot create output directory '" + out.string() + "': " + ec.message());

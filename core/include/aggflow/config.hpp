@@ -41,6 +41,9 @@ struct RunConfig {
 
 struct LoadOptions {
   std::vector<std::string> overrides;     ///< "dotted.path=value"
+  /// Where each override was written (same order; missing or empty: "--set #k"): a sweep's axis
+  /// value or `set:` entry, so that errors point into the sweep file.
+  std::vector<SourceMark> override_marks;
   std::vector<std::string> extra_plugins; ///< --plugin
   bool load_plugins = true;
 };
