@@ -5,6 +5,7 @@
 
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
+#include "temp_dir.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -14,8 +15,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <unistd.h>
 
 namespace aggtest {
 
@@ -81,12 +80,6 @@ inline aggflow::Scene make_scene(aggflow::InteractionModel& m) {
   return s;
 }
 
-inline std::filesystem::path temp_dir(const std::string& name) {
-  // Per process: several checkouts may run the suite at once on one machine.
-  auto d = std::filesystem::temp_directory_path() / ("aggflow-test-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+inline std::filesystem::path temp_dir(const std::string& name) { return aggflow::test::unique_temp_dir(name); }
 
 }  // namespace aggtest

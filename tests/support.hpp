@@ -3,6 +3,7 @@
 // given positions, and a helper that builds a Simulation from a YAML string.
 #include "aggflow/config.hpp"
 #include "aggflow/simulation.hpp"
+#include "temp_dir.hpp"
 
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
@@ -51,12 +52,7 @@ inline std::shared_ptr<spdlog::logger> quiet_logger() {
   return log;
 }
 
-inline std::filesystem::path scratch_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("aggflow-test-" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+inline std::filesystem::path scratch_dir(const std::string& name) { return unique_temp_dir(name); }
 
 /// Build (and set up) a simulation from YAML text; outputs go to a scratch directory.
 inline std::unique_ptr<Simulation> make_sim(const std::string& yaml, const std::string& name = "sim",

@@ -4,6 +4,7 @@
 #include "aggflow/config.hpp"
 #include "aggflow/simulation.hpp"
 #include "modules/flow/lbm/register_lbm.hpp"
+#include "temp_dir.hpp"
 
 #include <catch2/catch.hpp>
 #include <spdlog/sinks/null_sink.h>
@@ -32,9 +33,7 @@ nlohmann::json run_ibm_config(const std::string& rel, const std::vector<std::str
   LoadOptions opt;
   opt.overrides = sets;
   auto cfg = load_config(file, opt, ibm_registries());
-  auto out = std::filesystem::temp_directory_path() / ("aggflow_test_ibm_" + std::filesystem::path(rel).stem().string());
-  std::filesystem::remove_all(out);
-  std::filesystem::create_directories(out);
+  const auto out = test::unique_temp_dir("ibm-" + std::filesystem::path(rel).stem().string());
   auto log = std::make_shared<spdlog::logger>("ibm-test", std::make_shared<spdlog::sinks::null_sink_mt>());
   Simulation sim(std::move(cfg), ibm_registries(), out, log);
   sim.setup();

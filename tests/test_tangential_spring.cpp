@@ -6,6 +6,7 @@
 #include "aggflow/registry.hpp"
 #include "aggflow/simulation.hpp"
 #include "modules/interactions/tangential_spring.hpp"
+#include "temp_dir.hpp"
 
 #include <catch2/catch.hpp>
 #include <spdlog/sinks/null_sink.h>
@@ -73,7 +74,7 @@ struct Loop {
 
   Loop()
       : sim(load_config_string(kYaml, "e2e.yaml", LoadOptions{}, test_registries()),
-            test_registries(), std::filesystem::temp_directory_path() / "aggflow-test-spring",
+            test_registries(), test::unique_temp_dir("spring"),
             std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>())) {
     sim.setup();
     for (const auto& m : sim.interactions())
