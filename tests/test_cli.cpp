@@ -1,9 +1,11 @@
 // The command line as a user meets it: messages, exit codes, outputs (product.md).
 #include "shell.hpp"
+#include "temp_dir.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -56,17 +58,101 @@ TEST_CASE("validate: a step above the stability bound is refused with the bound"
   CHECK(ok.code == 0);
 }
 
-TEST_CASE("validate accepts every shipped config", "[cli]") {
+TEST_CASE("validate accepts every shipped config, sweep and compare file", "[cli]") {
+  int studies = 0;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(AGGFLOW_SOURCE_DIR) / "configs")) {
-    if (e.path().extension() != ".yaml" || e.path().string().find("sweep") != std::string::npos ||
-        e.path().string().find("compare") != std::string::npos || e.path().string().find("plugin") != std::string::npos ||
+    // the plugin config needs the example plugin built out of tree (plugin:run_example validates it)
+    if (e.path().extension() != ".yaml" || e.path().string().find("plugin") != std::string::npos ||
         e.path().parent_path().filename() == "aggregates")
       continue;
     INFO(e.path().string());
     auto r = cli("validate " + e.path().string());
     INFO(r.out);
     CHECK(r.code == 0);
+    if (r.out.find(" cases of ") != std::string::npos || r.out.find(" case of ") != std::string::npos) ++studies;
   }
+  CHECK(studies >= 4);  // sweep-study, sweep-reduced, compare-coupling, compare-integrators
+}
+
+namespace {
+// A file `name` with `body` in a fresh directory of this process.
+std::string write_file(const fs::path& dir, const std::string& name, const std::string& body) {
+  std::ofstream(dir / name) << body;
+  return (dir / name).string();
+}
+const std::string kReference = std::string(AGGFLOW_SOURCE_DIR) + "/configs/reference.yaml";
+}  // namespace
+
+TEST_CASE("validate: a sweep's bad axis value is reported in the sweep file, with its cases", "[cli]") {
+  const auto d = test::unique_temp_dir("validate-sweep-axis");
+  const auto f = write_file(d, "sweep.yaml",
+                            "base: " + kReference + "\n"
+                            "set: {run.duration_strain: 0.002}\n"
+                            "axes:\n"
+                            "  study.aggregate: [1, 2]\n"
+                            "  study.fn_ratio: [10, -1]\n");
+  auto r = cli("validate " + f);
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(f + ":5:24: 'fn_ratio' = -1 is out of range") && Contains("[cases a01_fn-1, a02_fn-1]"));
+  CHECK(r.out.find("fn10") == std::string::npos);  // the good cases say nothing
+}
+
+TEST_CASE("validate: an error of a sweep's base config points into the base config, once", "[cli]") {
+  const auto d = test::unique_temp_dir("validate-sweep-base");
+  const std::string base = data("out-of-range.yaml");
+  const auto f = write_file(d, "sweep.yaml", "base: " + base + "\naxes: {run.seed: [1, 2, 3]}\n");
+  auto r = cli("validate " + f);
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(base + ":5:14: 'aggregate' = 11 is out of range; allowed: [1, 10] [all 3 cases]"));
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+}
+
+TEST_CASE("validate: a sweep's bad `set:` entry and a compare overlay's misspelt key point into their file", "[cli]") {
+  const auto d = test::unique_temp_dir("validate-set-overlay");
+  const auto sw = write_file(d, "sweep.yaml",
+                             "base: " + kReference + "\n"
+                             "set:\n"
+                             "  - run.duration_strain=abc\n"
+                             "axes: {run.seed: [1]}\n");
+  auto r = cli("validate " + sw);
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(sw + ":3:5: 'duration_strain' must be a real number, got 'abc'"));
+
+  const auto cmp = write_file(d, "compare.yaml",
+                              "base: " + kReference + "\n"
+                              "variants:\n"
+                              "  - {name: a, set: {run.duration_strain: 0.001}}\n"
+                              "  - name: b\n"
+                              "    overlay:\n"
+                              "      integrator: {position_updat: euler}\n");
+  r = cli("validate " + cmp);
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(cmp + ":6:36: unknown key 'position_updat' in integrator") &&
+                        Contains("did you mean 'position_update'?") && Contains("[case b]"));
+
+  const auto ok = write_file(d, "ok.yaml", "base: " + kReference + "\nvariants: [{name: a}, {name: b, set: [run.seed=2]}]\n");
+  r = cli("validate " + ok);
+  INFO(r.out);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Contains("ok (compare of 2 cases of "));
+}
+
+TEST_CASE("validate: a sweep file's own mistakes are reported at their line", "[cli]") {
+  const auto d = test::unique_temp_dir("validate-sweep-file");
+  const auto f = write_file(d, "sweep.yaml", "base: " + kReference + "\njobs: two\naxes: {run.seed: [1]}\n");
+  auto r = cli("validate " + f);
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(f + ":2:7: `jobs:` must be a positive integer"));
+  const auto g = write_file(d, "typo.yaml", "base: " + kReference + "\naxis: {run.seed: [1]}\n");
+  r = cli("validate " + g);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(g + ":2:1: unknown key 'axis' in a sweep file; allowed: "));
+  CHECK_THAT(cli("validate " + (d / "missing.yaml").string()).out, Contains("missing.yaml:1:1: no such config file"));
 }
 
 TEST_CASE("list --json gives every component with all parameter fields", "[cli]") {

@@ -32,6 +32,19 @@ struct BatchArgs {
   std::vector<std::string> global_args;  ///< passed on to every `aggflow run` (--plugin, --log-level)
 };
 
+/// Options of `aggflow validate`.
+struct ValidateArgs {
+  std::string file;                        ///< a run config, a sweep file or a compare file
+  std::vector<std::string> sets;           ///< --set, applied to the run config (to every case of a sweep)
+  std::vector<std::string> extra_plugins;  ///< --plugin
+  bool quiet = false;
+};
+
+/// `aggflow validate FILE [--set ...]`: a run config is loaded and its components built without
+/// running; a sweep or compare file is expanded and every case validated so (docs/studies.md).
+/// Prints FILE:LINE:COLUMN diagnostics and returns 2 if anything is wrong, else 0.
+int validate_command(const ValidateArgs& a, Registries& reg);
+
 /// `aggflow sweep SWEEP.yaml [--out DIR] [--jobs N]`; under mpirun the cases are spread over the ranks.
 int sweep_command(const BatchArgs& a);
 /// `aggflow compare COMPARE.yaml [--out DIR] [--jobs N]`.

@@ -122,12 +122,7 @@ int main(int argc, char** argv) {
     if (*validate) {
       make_logger(log_level, true, {});
       load_plugins_from_env(reg);
-      RunConfig cfg = load_config(config, opt, reg);
-      // Building the components catches what only they can check (e.g. a dt above the stability bound).
-      Simulation sim(cfg, reg, fs::temp_directory_path() / "aggflow-validate", spdlog::default_logger());
-      sim.check_buildable();
-      if (!quiet) std::cout << config << ": ok\n";
-      return 0;
+      return validate_command({config, sets, plugins, quiet}, reg);
     }
     fs::path out = out_dir.empty() ? fs::path("out") / fs::path(config).stem() : fs::path(out_dir);
     std::error_code ec;
