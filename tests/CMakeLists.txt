@@ -49,3 +49,38 @@ add_test(NAME study:sweep_reduced
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_reduced_sweep.sh $<TARGET_FILE:aggflow_cli> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-out/sweep-reduced)
 set_tests_properties(study:sweep_reduced PROPERTIES LABELS study TIMEOUT 1800 RUN_SERIAL TRUE)
+
+# Outputs as the tools users already have read them (docs/outputs.md): a shortened reference run, a
+# small lattice run (lbm_ibm: fluid fields, perturbation and trajectory) and a two-case sweep; then
+# MDAnalysis, h5py (H5MD and string conventions of every HDF5 file), tools/aggflow_outputs.py and,
+# where it is installed, ParaView's pvbatch read them.
+set(AGGFLOW_OUTPUTS_DIR ${CMAKE_BINARY_DIR}/test-out/outputs)
+set(AGGFLOW_PYTHON /usr/bin/python3)
+add_test(NAME outputs:reference_run
+         COMMAND $<TARGET_FILE:aggflow_cli> run ${CMAKE_SOURCE_DIR}/configs/reference.yaml
+                 --set run.duration_strain=0.3 --out ${AGGFLOW_OUTPUTS_DIR}/reference -q)
+add_test(NAME outputs:lbm_ibm_run
+         COMMAND $<TARGET_FILE:aggflow_cli> run ${CMAKE_SOURCE_DIR}/configs/validation/ibm-spin.yaml
+                 --set run.duration_s=4.1666666666666665e-06 --set flow.field_interval=2 --set flow.ibm_validation=none
+                 --set "outputs=[{type: h5md}]" --out ${AGGFLOW_OUTPUTS_DIR}/lbm_ibm -q)
+add_test(NAME outputs:sweep_run
+         COMMAND $<TARGET_FILE:aggflow_cli> sweep ${CMAKE_CURRENT_SOURCE_DIR}/data/outputs-sweep.yaml
+                 --out ${AGGFLOW_OUTPUTS_DIR}/sweep --no-report -q)
+set_tests_properties(outputs:reference_run PROPERTIES FIXTURES_SETUP outputs_reference LABELS outputs)
+set_tests_properties(outputs:lbm_ibm_run PROPERTIES FIXTURES_SETUP outputs_lbm LABELS outputs)
+set_tests_properties(outputs:sweep_run PROPERTIES FIXTURES_SETUP outputs_sweep LABELS outputs)
+add_test(NAME outputs:mdanalysis
+         COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/mdanalysis_trajectory.py ${AGGFLOW_OUTPUTS_DIR}/reference)
+set_tests_properties(outputs:mdanalysis PROPERTIES FIXTURES_REQUIRED outputs_reference LABELS outputs)
+add_test(NAME outputs:hdf5_conventions
+         COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/hdf5_conventions.py ${AGGFLOW_OUTPUTS_DIR}/reference
+                 ${AGGFLOW_OUTPUTS_DIR}/lbm_ibm)
+set_tests_properties(outputs:hdf5_conventions PROPERTIES FIXTURES_REQUIRED "outputs_reference;outputs_lbm" LABELS outputs)
+add_test(NAME outputs:python_module
+         COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/outputs_module.py ${AGGFLOW_OUTPUTS_DIR}/reference
+                 ${AGGFLOW_OUTPUTS_DIR}/sweep)
+set_tests_properties(outputs:python_module PROPERTIES FIXTURES_REQUIRED "outputs_reference;outputs_sweep" LABELS outputs)
+add_test(NAME outputs:paraview
+         COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/paraview_fields.py ${AGGFLOW_OUTPUTS_DIR}/lbm_ibm
+                 ${AGGFLOW_OUTPUTS_DIR}/paraview-slice.png)
+set_tests_properties(outputs:paraview PROPERTIES FIXTURES_REQUIRED outputs_lbm LABELS outputs SKIP_RETURN_CODE 77)

@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Install the Debian 12 packages aggflow needs, if any is missing (idempotent; no network when all
 # are present).
+#   tools/install-deps.sh              build, run and test (MDAnalysis: the test that reads trajectories)
+#   tools/install-deps.sh --optional   also ParaView and a virtual display (the test that renders fields)
 set -euo pipefail
 PKGS=(cmake ninja-build g++ libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libhdf5-dev hdf5-tools
-      catch2 libcli11-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin python3-numpy python3-matplotlib python3-h5py)
+      catch2 libcli11-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin python3-numpy python3-matplotlib python3-h5py
+      python3-mdanalysis)
+if [ "${1:-}" = "--optional" ]; then PKGS+=(paraview python3-paraview xvfb xauth); fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
