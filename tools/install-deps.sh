@@ -7,7 +7,7 @@ set -euo pipefail
 PKGS=(cmake ninja-build g++ libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libhdf5-dev hdf5-tools
       catch2 libcli11-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin python3-numpy python3-matplotlib python3-h5py
       python3-mdanalysis)
-if [ "${1:-}" = "--optional" ]; then PKGS+=(paraview python3-paraview xvfb xauth); fi
+if [ "${1:-}" = "--optional" ]; then PKGS+=(paraview python3-paraview xvfb); fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
