@@ -8,17 +8,17 @@ COMPARE_DIR/df_t.png: the Df(t) curves of every variant overlaid (top: Df agains
 the radius of gyration), breakage marked. The tables (comparison.md, comparison.csv) are written by
 `aggflow compare` itself. Needs numpy and matplotlib.
 """
-import json
 import os
 import sys
+
+import aggflow_outputs as ao  # tools/, next to this script
 
 
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     d = sys.argv[1]
-    with open(os.path.join(d, "compare.json")) as f:
-        meta = json.load(f)
+    study = ao.Study(d)
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -27,19 +27,15 @@ def main():
     except ImportError as e:
         sys.exit(f"compare_report.py: {e}")
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    for i, v in enumerate(meta["variants"]):
-        cdir = os.path.join(d, v["dir"])
-        ts = os.path.join(cdir, "timeseries.csv")
-        if not os.path.exists(ts):
-            continue
+    for i, v in enumerate(study.meta["variants"]):
+        run = study.cases[v["variant"]]
         try:
-            data = np.genfromtxt(ts, delimiter=",", names=True)
-        except Exception:
+            data = run.timeseries
+        except (OSError, ValueError):
             continue
-        s = {}
-        if os.path.exists(os.path.join(cdir, "summary.json")):
-            with open(os.path.join(cdir, "summary.json")) as f:
-                s = json.load(f)
+        if "strain" not in data:
+            continue
+        s = run.summary
         label = v["variant"] + ("" if v["state"] == "done" else f" ({v['state']})")
         if s.get("df_mean_last_rotation") is not None:
             label += f", ⟨Df⟩={s['df_mean_last_rotation']:.3f}"
@@ -56,7 +52,7 @@ def main():
     a1.set_ylabel("Df")
     a1.grid(alpha=0.3)
     a1.legend(fontsize=8)
-    a1.set_title(f"aggflow compare: {os.path.basename(meta['compare'])}", fontsize=10)
+    a1.set_title(f"aggflow compare: {ao.display_path(study.meta['compare'])}", fontsize=10)
     a2.set_ylabel("Rg (µm)")
     a2.set_xlabel("strain")
     a2.grid(alpha=0.3)

@@ -21,17 +21,11 @@ Needs numpy and matplotlib for the plots (the tables are written without them).
 """
 import argparse
 import csv
-import json
 import math
 import os
 import sys
 
-
-def read_csv(path):
-    if not os.path.exists(path):
-        return []
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+import aggflow_outputs as ao  # tools/, next to this script
 
 
 def num(s):
@@ -54,24 +48,21 @@ def main():
     d = a.sweep_dir
     out = a.out or os.path.join(d, "report")
     os.makedirs(out, exist_ok=True)
-    rows = read_csv(os.path.join(d, "results.csv"))
-    failures = read_csv(os.path.join(d, "failures.csv"))
+    rows = ao.result_rows(d)
+    failures = ao.result_rows(d, "failures.csv")
     if not rows and not failures:
         sys.exit(f"sweep_report.py: no results in {d}/results.csv")
-    cases_meta = {}
-    if os.path.exists(os.path.join(d, "sweep.json")):
-        with open(os.path.join(d, "sweep.json")) as f:
-            cases_meta = {c["id"]: c for c in json.load(f)["cases"]}
+    try:
+        study = ao.Study(d)
+    except FileNotFoundError:
+        study = None
+    cases_meta = {c["id"]: c for c in study.meta.get("cases", [])} if study else {}
 
     # Per case: the row, its summary (df_initial, df_final, time...) and the axes besides the study's.
     study_axes = {"study.aggregate", "study.ffp_max_N", "study.fn_ratio", "study.ft_ratio", "study.fn_max_N", "study.ft_max_N"}
     cases = []
     for r in rows:
-        s = {}
-        p = os.path.join(d, "cases", r["case"], "summary.json")
-        if os.path.exists(p):
-            with open(p) as f:
-                s = json.load(f)
+        s = ao.load_summary(os.path.join(d, "cases", r["case"]))
         other = {k: v for k, v in cases_meta.get(r["case"], {}).get("axes", {}).items() if k not in study_axes}
         c = dict(
             id=r["case"],
@@ -145,7 +136,8 @@ def main():
 
     n_broke = sum(c["broke"] for c in cases)
     walls = [c["wall"] for c in cases if c["wall"] is not None]
-    md = [f"# Sweep report: {os.path.abspath(d)}\n"]
+    title = ao.display_path(study.meta["sweep"]) if study and study.meta.get("sweep") else ao.display_path(d)
+    md = [f"# Sweep report: {title}\n"]
     md.append(f"{len(cases)} finished cases ({n_broke} broke, {len(cases) - n_broke} survived), "
               f"{len(failures)} failed; total run wall time {sum(walls):.1f} s "
               f"(mean {sum(walls) / max(1, len(walls)):.2f} s per case, summed over cases).\n")
@@ -187,12 +179,10 @@ def main():
             if c is None:
                 ax.set_axis_off()
                 continue
-            ts = os.path.join(d, "cases", c["id"], "timeseries.csv")
             try:
-                data = np.genfromtxt(ts, delimiter=",", names=True)
-                strain, df = np.atleast_1d(data["strain"]), np.atleast_1d(data["df"])
-                ax.plot(strain, df, lw=0.8, color="tab:red" if c["broke"] else "tab:blue")
-            except Exception:
+                ts = ao.load_timeseries(os.path.join(d, "cases", c["id"]))
+                ax.plot(ts["strain"], ts["df"], lw=0.8, color="tab:red" if c["broke"] else "tab:blue")
+            except (OSError, KeyError):
                 pass
             if c["broke"] and c["t_break"] is not None and c["shear_rate"]:
                 ax.axvline(c["t_break"] * c["shear_rate"], color="tab:red", lw=0.5, ls="--")
