@@ -94,8 +94,9 @@ TEST_CASE("validate: a sweep's bad axis value is reported in the sweep file, wit
   auto r = cli("validate " + f);
   INFO(r.out);
   CHECK(r.code == 2);
-  CHECK_THAT(r.out, Contains(f + ":5:24: 'fn_ratio' = -1 is out of range") && Contains("[cases a01_fn-1, a02_fn-1]"));
+  CHECK_THAT(r.out, Contains(f + ":5:24: 'fn_ratio' = -1 is out of range; allowed: (0, inf) [cases a01_fn-1, a02_fn-1]"));
   CHECK(r.out.find("fn10") == std::string::npos);  // the good cases say nothing
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);  // and the bad value is not also "missing"
 }
 
 TEST_CASE("validate: an error of a sweep's base config points into the base config, once", "[cli]") {

@@ -93,6 +93,7 @@ struct Decoder {
   std::map<std::string, SourceMark> override_marks;  // normalised path -> --set mark
   std::set<std::string> defaulted;  // top-level blocks filled in from default_config_yaml()
   std::vector<Diagnostic> diags;
+  std::set<std::string> rejected;  // keys given with a wrong value (already reported)
 
   SourceMark mark_of(const YAML::Node& n, const std::string& path) const {
     // A value set by --set, or inside a block that --set replaced as a whole.
@@ -200,9 +201,13 @@ struct Decoder {
         }
         if (kv.second.IsNull()) continue;  // `key: ~` means "not given"
         auto v = decode_value(*spec, kv.second, kpath);
-        if (!v) continue;
+        if (!v) {
+          rejected.insert(kpath);
+          continue;
+        }
         if (auto m = check_range(*spec, *v); !m.empty()) {
           error(kv.second, kpath, m);
+          rejected.insert(kpath);
           continue;
         }
         ValueOrigin origin = override_marks.count(kpath) ? ValueOrigin::Override : ValueOrigin::Config;
@@ -449,7 +454,9 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
   }
   if (cfg.run.has("dt_fraction_of_bound") && cfg.run.given("dt_s"))
     dec.error(cfg.run.item("dt_s")->mark, "give either run.dt_s or run.dt_fraction_of_bound, not both");
-  int n_ratio = cfg.study.has("ffp_max_N") + cfg.study.has("fn_ratio") + cfg.study.has("ft_ratio");
+  // A ratio given with a wrong value counts as given: its own error says what is wrong.
+  auto given = [&](const char* k) { return cfg.study.has(k) || dec.rejected.count(std::string("study.") + k) > 0; };
+  int n_ratio = given("ffp_max_N") + given("fn_ratio") + given("ft_ratio");
   if (n_ratio != 0 && n_ratio != 3)
     dec.error(dec.mark_of(root["study"], "study"),
               "study.ffp_max_N, study.fn_ratio and study.ft_ratio go together: give all three or none");
