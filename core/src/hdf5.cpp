@@ -154,11 +154,10 @@ Handle utf8_string_type() {
   check_status(H5Tset_cset(type.id(), H5T_CSET_UTF8), "string type");
   return type;
 }
-}  // namespace
 
 // An attribute of n values of `type` (scalar or 1-D); an existing one of the name is replaced.
-static void write_attr(hid loc, const std::string& path, const std::string& name, const void* v, std::size_t n,
-                       bool scalar, hid type) {
+void write_attr(hid loc, const std::string& path, const std::string& name, const void* v, std::size_t n, bool scalar,
+                hid type) {
   hsize_t d = n;
   Handle space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &d, nullptr));
   if (H5Aexists(loc, name.c_str()) > 0) H5Adelete(loc, name.c_str());
@@ -166,6 +165,7 @@ static void write_attr(hid loc, const std::string& path, const std::string& name
   Handle a(check(H5Acreate2(loc, name.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT), "cannot create " + what));
   check_status(H5Awrite(a.id(), type, v), "cannot write " + what);
 }
+}  // namespace
 
 void Object::attr(const std::string& name, const std::string& value) const {
   const char* s = value.c_str();

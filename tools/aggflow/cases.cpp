@@ -6,11 +6,13 @@
 #include "aggflow/simulation.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -54,13 +56,26 @@ void flatten_overlay(const YAML::Node& n, const std::string& prefix, const fs::p
   }
 }
 
-int jobs_of(const YAML::Node& root, const fs::path& file) {
-  const YAML::Node j = root["jobs"];
-  if (!j) return 0;
-  int n = 0;
-  if (!j.IsScalar() || !YAML::convert<int>::decode(j, n) || n < 1)
-    throw ConfigError(where(file, j), "`jobs:` must be a positive integer (cases run at once), got '" + yaml_text(j) + "'");
-  return n;
+YAML::Node open_study_file(const fs::path& file, const std::string& kind, const std::vector<std::string>& keys,
+                           const std::string& what_it_is, StudyFile& st, std::vector<Override>& common) {
+  const YAML::Node root = load_yaml_file(file.string(), kind + " file");
+  if (!root.IsMap()) throw ConfigError(file.string() + ":1:1", "a " + kind + " file is " + what_it_is);
+  const std::string allowed = fmt::format("{}", fmt::join(keys, ", "));
+  for (const auto& kv : root)
+    if (std::find(keys.begin(), keys.end(), kv.first.Scalar()) == keys.end())
+      throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a " + kind + " file; allowed: " + allowed);
+  if (!root["base"] || !root["base"].IsScalar())
+    throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the " + kind + " file) is required");
+  st.kind = kind;
+  st.file = file;
+  st.base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
+  if (!fs::exists(st.base)) throw ConfigError(where(file, root["base"]), "base config '" + st.base.string() + "' does not exist");
+  if (const YAML::Node j = root["jobs"]) {
+    if (!j.IsScalar() || !YAML::convert<int>::decode(j, st.jobs) || st.jobs < 1)
+      throw ConfigError(where(file, j), "`jobs:` must be a positive integer (cases run at once), got '" + yaml_text(j) + "'");
+  }
+  common = parse_sets(root["set"], file);
+  return root;
 }
 
 std::string study_kind(const YAML::Node& root) {

@@ -3,6 +3,8 @@
 // a list of `--set` overrides, run as a subprocess of this same binary into OUT/cases/<id>/.
 // The runner keeps N subprocesses going, records each one's outcome and never lets one case's
 // failure (exit code, signal, numerical blow-up) stop the others (docs/studies.md).
+// `aggflow validate` expands the same files (load_sweep in sweep.cpp, load_compare in compare.cpp)
+// and checks every case without running it.
 
 #include "aggflow/yaml_file.hpp"
 
@@ -73,8 +75,12 @@ std::vector<Override> parse_sets(const YAML::Node& n, const fs::path& file);
 /// A config overlay (mapping) of `file` flattened to overrides: maps merge key by key, lists and
 /// scalars replace.
 void flatten_overlay(const YAML::Node& n, const std::string& prefix, const fs::path& file, std::vector<Override>& out);
-/// The `jobs:` of a sweep or compare file: 0 when absent, else a positive integer.
-int jobs_of(const YAML::Node& root, const fs::path& file);
+/// What a sweep and a compare file share: a mapping of the `keys` allowed for its kind ("sweep",
+/// "compare"; `what_it_is` says what the mapping holds), `base:` (relative to the file), `jobs:`
+/// (a positive integer) and `set:`. Fills st.kind, file, base, jobs; returns the file's root and
+/// the common overrides in `common`.
+YAML::Node open_study_file(const fs::path& file, const std::string& kind, const std::vector<std::string>& keys,
+                           const std::string& what_it_is, StudyFile& st, std::vector<Override>& common);
 /// Characters allowed in a case id: [A-Za-z0-9.+-_]; others become '-'.
 std::string sanitize_id(const std::string& s);
 

@@ -41,21 +41,10 @@ std::string cell(const json& v) {
 namespace batch {
 
 StudyFile load_compare(const fs::path& file) {
-  const YAML::Node root = load_yaml_file(file.string(), "compare file");
-  static const std::set<std::string> known{"description", "base", "set", "variants", "jobs"};
-  if (!root.IsMap()) throw ConfigError(file.string() + ":1:1", "a compare file is a mapping with `base:` and `variants:`");
-  for (const auto& kv : root)
-    if (!known.count(kv.first.Scalar()))
-      throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a compare file; allowed: description, base, set, variants, jobs");
-  if (!root["base"] || !root["base"].IsScalar())
-    throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the compare file) is required");
   StudyFile st;
-  st.kind = "compare";
-  st.file = file;
-  st.base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
-  if (!fs::exists(st.base)) throw ConfigError(where(file, root["base"]), "base config '" + st.base.string() + "' does not exist");
-  st.jobs = jobs_of(root, file);
-  const auto common = parse_sets(root["set"], file);
+  std::vector<Override> common;
+  const YAML::Node root = open_study_file(file, "compare", {"description", "base", "set", "variants", "jobs"},
+                                          "a mapping with `base:` and `variants:`", st, common);
   const auto& vs = root["variants"];
   if (!vs || !vs.IsSequence() || vs.size() == 0)
     throw ConfigError(vs ? where(file, vs) : file.string() + ":1:1",

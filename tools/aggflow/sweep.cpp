@@ -87,21 +87,10 @@ std::optional<double> lookup_real(const std::string& key, const std::vector<std:
 namespace batch {
 
 StudyFile load_sweep(const fs::path& file) {
-  const YAML::Node root = load_yaml_file(file.string(), "sweep file");
-  if (!root.IsMap()) throw ConfigError(file.string() + ":1:1", "a sweep file is a mapping with `base:` and `axes:`");
-  static const std::set<std::string> known{"description", "base", "set", "axes", "zip", "cases", "jobs"};
-  for (const auto& kv : root)
-    if (!known.count(kv.first.Scalar()))
-      throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() +
-                                                   "' in a sweep file; allowed: description, base, set, axes, zip, cases, jobs");
   StudyFile sw;
-  sw.kind = "sweep";
-  sw.file = file;
-  if (!root["base"] || !root["base"].IsScalar()) throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the sweep file) is required");
-  sw.base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
-  if (!fs::exists(sw.base)) throw ConfigError(where(file, root["base"]), "base config '" + sw.base.string() + "' does not exist");
-  const std::vector<Override> common = parse_sets(root["set"], file);
-  sw.jobs = jobs_of(root, file);
+  std::vector<Override> common;
+  const YAML::Node root = open_study_file(file, "sweep", {"description", "base", "set", "axes", "zip", "cases", "jobs"},
+                                          "a mapping with `base:` and `axes:`", sw, common);
   const YAML::Node base = load_yaml_file(sw.base.string());
 
   std::vector<Axis> axes;
