@@ -56,6 +56,8 @@ set_tests_properties(study:sweep_reduced PROPERTIES LABELS study TIMEOUT 1800 RU
 # where it is installed, ParaView's pvbatch read them.
 set(AGGFLOW_OUTPUTS_DIR ${CMAKE_BINARY_DIR}/test-out/outputs)
 set(AGGFLOW_PYTHON /usr/bin/python3)
+add_test(NAME outputs:clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${AGGFLOW_OUTPUTS_DIR})  # a sweep would resume
+set_tests_properties(outputs:clean PROPERTIES FIXTURES_SETUP outputs_clean LABELS outputs)
 add_test(NAME outputs:reference_run
          COMMAND $<TARGET_FILE:aggflow_cli> run ${CMAKE_SOURCE_DIR}/configs/reference.yaml
                  --set run.duration_strain=0.3 --out ${AGGFLOW_OUTPUTS_DIR}/reference -q)
@@ -66,16 +68,16 @@ add_test(NAME outputs:lbm_ibm_run
 add_test(NAME outputs:sweep_run
          COMMAND $<TARGET_FILE:aggflow_cli> sweep ${CMAKE_CURRENT_SOURCE_DIR}/data/outputs-sweep.yaml
                  --out ${AGGFLOW_OUTPUTS_DIR}/sweep --no-report -q)
-set_tests_properties(outputs:reference_run PROPERTIES FIXTURES_SETUP outputs_reference LABELS outputs)
-set_tests_properties(outputs:lbm_ibm_run PROPERTIES FIXTURES_SETUP outputs_lbm LABELS outputs)
-set_tests_properties(outputs:sweep_run PROPERTIES FIXTURES_SETUP outputs_sweep LABELS outputs)
+set_tests_properties(outputs:reference_run PROPERTIES FIXTURES_SETUP outputs_reference FIXTURES_REQUIRED outputs_clean LABELS outputs)
+set_tests_properties(outputs:lbm_ibm_run PROPERTIES FIXTURES_SETUP outputs_lbm FIXTURES_REQUIRED outputs_clean LABELS outputs)
+set_tests_properties(outputs:sweep_run PROPERTIES FIXTURES_SETUP outputs_sweep FIXTURES_REQUIRED outputs_clean LABELS outputs)
 add_test(NAME outputs:mdanalysis
          COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/mdanalysis_trajectory.py ${AGGFLOW_OUTPUTS_DIR}/reference)
 set_tests_properties(outputs:mdanalysis PROPERTIES FIXTURES_REQUIRED outputs_reference LABELS outputs)
 add_test(NAME outputs:hdf5_conventions
-         COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/hdf5_conventions.py ${AGGFLOW_OUTPUTS_DIR}/reference
-                 ${AGGFLOW_OUTPUTS_DIR}/lbm_ibm)
-set_tests_properties(outputs:hdf5_conventions PROPERTIES FIXTURES_REQUIRED "outputs_reference;outputs_lbm" LABELS outputs)
+         COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/hdf5_conventions.py ${AGGFLOW_OUTPUTS_DIR})
+set_tests_properties(outputs:hdf5_conventions PROPERTIES FIXTURES_REQUIRED "outputs_reference;outputs_lbm;outputs_sweep"
+                     LABELS outputs)
 add_test(NAME outputs:python_module
          COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/outputs_module.py ${AGGFLOW_OUTPUTS_DIR}/reference
                  ${AGGFLOW_OUTPUTS_DIR}/sweep)

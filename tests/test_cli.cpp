@@ -185,8 +185,7 @@ TEST_CASE("docs/components.md is current", "[cli]") {
 }
 
 TEST_CASE("run with zero duration characterises the initial aggregate", "[cli]") {
-  const fs::path out = fs::path(AGGFLOW_BINARY_DIR) / "test-out" / "zero-duration";
-  fs::remove_all(out);
+  const fs::path out = test::unique_temp_dir("zero-duration");
   auto r = cli("run " + std::string(AGGFLOW_SOURCE_DIR) +
                "/configs/reference.yaml --set study.aggregate=3 --set run.duration_strain=0 -q --out " + out.string());
   INFO(r.out);

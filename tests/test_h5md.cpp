@@ -1,5 +1,6 @@
 // The h5md output (H5MD 1.1 layout, docs/aggregates.md) and reading it back through from_file.
 #include "agg_test_support.hpp"
+#include "aggflow/build_info.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/hdf5.hpp"
 #include "aggflow/registry.hpp"
@@ -98,7 +99,7 @@ TEST_CASE("h5md: H5MD 1.1 layout", "[h5md]") {
 }
 
 namespace {
-/// The datatype of attribute `name` of object `path`: {is a string, variable length, UTF-8}.
+/// How attribute `name` of object `path` stores its string.
 struct StringType {
   bool string = false, variable = false, utf8 = false;
 };
@@ -114,30 +115,38 @@ StringType string_type(const h5::File& f, const std::string& path, const std::st
 }
 }  // namespace
 
-TEST_CASE("h5md: strings are variable-length UTF-8 (what h5py and MDAnalysis read as str); lengths in nm", "[h5md]") {
+TEST_CASE("h5md: string types as H5MD 1.1 and its units module prescribe them; lengths in nm", "[h5md]") {
   const auto dir = aggtest::temp_dir("h5md-strings");
   auto w = write_three_frames(dir);
   h5::File f(w.file, h5::File::Mode::ReadOnly);
-  const std::vector<std::pair<std::string, std::string>> strings{
-      {"h5md/author", "name"},
-      {"h5md/creator", "name"},
-      {"h5md/creator", "version"},
-      {"h5md/modules/units", "system"},
-      {"particles/aggregate/box", "boundary"},
-      {"particles/aggregate/position/value", "unit"},
-      {"particles/aggregate/position/time", "unit"},
-      {"particles/aggregate/velocity/value", "unit"},
-      {"particles/aggregate/radius", "unit"},
-      {"observables/rg/value", "unit"},
-      {"connectivity/aggregate/bonds", "particles_group"},
-      {"parameters", "config"}};
-  for (const auto& [path, name] : strings) {
-    INFO(path << " @" << name);
-    const auto t = string_type(f, path, name);
+  struct Want {
+    std::string path, name;
+    bool variable, utf8;
+  };
+  const std::vector<Want> strings{
+      // H5MD 1.1: fixed-length
+      {"h5md/author", "name", false, false},
+      {"h5md/creator", "name", false, false},
+      {"h5md/creator", "version", false, false},
+      {"particles/aggregate/box", "boundary", false, false},
+      // units module: variable-length ASCII
+      {"h5md/modules/units", "system", true, false},
+      {"particles/aggregate/position/value", "unit", true, false},
+      {"particles/aggregate/position/time", "unit", true, false},
+      {"particles/aggregate/velocity/value", "unit", true, false},
+      {"particles/aggregate/radius", "unit", true, false},
+      {"observables/rg/value", "unit", true, false},
+      // aggflow's own: variable-length UTF-8 (str in h5py)
+      {"parameters", "config", true, true}};
+  for (const auto& s : strings) {
+    INFO(s.path << " @" << s.name);
+    const auto t = string_type(f, s.path, s.name);
     CHECK(t.string);
-    CHECK(t.variable);
-    CHECK(t.utf8);
+    CHECK(t.variable == s.variable);
+    CHECK(t.utf8 == s.utf8);
   }
+  CHECK(f.open_group("h5md/author").attr_string("name").size() > 0);
+  CHECK(f.open_group("h5md/creator").attr_string("version") == AGGFLOW_VERSION_STRING);
   CHECK(f.open_dataset("particles/aggregate/position/value").attr_string("unit") == "nm");
   CHECK(f.open_dataset("particles/aggregate/position/time").attr_string("unit") == "s");
   CHECK(f.open_dataset("particles/aggregate/velocity/value").attr_string("unit") == "m s-1");
@@ -148,6 +157,16 @@ TEST_CASE("h5md: strings are variable-length UTF-8 (what h5py and MDAnalysis rea
   REQUIRE(H5Sget_simple_extent_ndims(space.id()) == 1);
   H5Sget_simple_extent_dims(space.id(), &n, nullptr);
   CHECK(n == 3);
+  // connectivity: particles_group is an object reference to the particle group
+  h5::Handle pg(H5Aopen_by_name(f.id(), "connectivity/aggregate/bonds", "particles_group", H5P_DEFAULT, H5P_DEFAULT));
+  h5::Handle pgt(H5Aget_type(pg.id()));
+  REQUIRE(H5Tequal(pgt.id(), H5T_STD_REF_OBJ) > 0);
+  hobj_ref_t ref;
+  REQUIRE(H5Aread(pg.id(), H5T_STD_REF_OBJ, &ref) >= 0);
+  h5::Handle target(H5Rdereference2(f.id(), H5P_DEFAULT, H5R_OBJECT, &ref));
+  char name[64] = {};
+  H5Iget_name(target.id(), name, sizeof name);
+  CHECK(std::string(name) == "/particles/aggregate");
   // positions in nm: the stored value is 1e9 times the state's metres
   const auto x = f.open_dataset("particles/aggregate/position/value").read_double();
   CHECK(x[3 * 20 * 2 + 4] == Approx(1e9 * w.frames[2].x[1].y()).epsilon(1e-15));
@@ -198,7 +217,7 @@ TEST_CASE("h5md: from_file honours the length unit of other writers and of older
   };
   CHECK(gen::read_h5md(make("metres.h5", "", 1.0), -1).x[1].x() == 2.0005e-6);  // aggflow before nm: no unit
   CHECK(gen::read_h5md(make("m.h5", "m", 1.0), -1).x[1].x() == 2.0005e-6);
-  CHECK(gen::read_h5md(make("angstrom.h5", "Angstrom", 1e10), -1).x[1].x() == Approx(2.0005e-6).epsilon(1e-15));
+  CHECK(gen::read_h5md(make("angstrom.h5", "Ang", 1e10), -1).x[1].x() == Approx(2.0005e-6).epsilon(1e-15));
   CHECK_THROWS_WITH(gen::read_h5md(make("furlong.h5", "furlong", 1.0), -1),
                     Catch::Contains("length unit 'furlong'") && Catch::Contains("nm"));
 }

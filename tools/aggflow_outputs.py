@@ -30,7 +30,7 @@ import os
 
 # SI value of one unit, for the unit strings aggflow writes (and the usual ones of other H5MD writers).
 _SI = {
-    "m": 1.0, "mm": 1e-3, "um": 1e-6, "nm": 1e-9, "A": 1e-10, "Angstrom": 1e-10, "pm": 1e-12,
+    "m": 1.0, "mm": 1e-3, "um": 1e-6, "nm": 1e-9, "Ang": 1e-10, "Angstrom": 1e-10, "A": 1e-10, "pm": 1e-12,
     "s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9, "ps": 1e-12, "fs": 1e-15,
     "kg": 1.0, "g": 1e-3,
 }
@@ -50,7 +50,7 @@ def si_factor(unit):
 
 
 def _text(v):
-    # h5py gives str for variable-length strings and bytes for fixed-length ones (other writers)
+    # h5py gives str for variable-length strings, bytes for fixed-length ones (H5MD's author, creator)
     return v.decode() if isinstance(v, bytes) else str(v)
 
 

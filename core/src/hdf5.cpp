@@ -147,11 +147,12 @@ Dataset Group::open_dataset(const std::string& name) const {
 }
 
 namespace {
-/// Variable-length UTF-8 string type (see hdf5.hpp).
-Handle utf8_string_type() {
+/// The string type of `kind`; a fixed-length one holds `longest` characters and a terminator.
+Handle string_type(Str kind, std::size_t longest = 0) {
   Handle type(check(H5Tcopy(H5T_C_S1), "string type"));
-  check_status(H5Tset_size(type.id(), H5T_VARIABLE), "string type");
-  check_status(H5Tset_cset(type.id(), H5T_CSET_UTF8), "string type");
+  check_status(H5Tset_size(type.id(), kind == Str::Fixed ? longest + 1 : H5T_VARIABLE), "string type");
+  check_status(H5Tset_strpad(type.id(), H5T_STR_NULLTERM), "string type");
+  check_status(H5Tset_cset(type.id(), kind == Str::Utf8 ? H5T_CSET_UTF8 : H5T_CSET_ASCII), "string type");
   return type;
 }
 
@@ -165,17 +166,34 @@ void write_attr(hid loc, const std::string& path, const std::string& name, const
   Handle a(check(H5Acreate2(loc, name.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT), "cannot create " + what));
   check_status(H5Awrite(a.id(), type, v), "cannot write " + what);
 }
+
+void write_strings(hid loc, const std::string& path, const std::string& name, const std::vector<std::string>& v,
+                   bool scalar, Str kind) {
+  if (kind == Str::Fixed) {
+    std::size_t longest = 0;
+    for (const auto& s : v) longest = std::max(longest, s.size());
+    std::vector<char> buf((longest + 1) * v.size(), '\0');
+    for (std::size_t k = 0; k < v.size(); ++k) std::copy(v[k].begin(), v[k].end(), buf.begin() + static_cast<long>(k * (longest + 1)));
+    write_attr(loc, path, name, buf.data(), v.size(), scalar, string_type(kind, longest).id());
+    return;
+  }
+  std::vector<const char*> p;
+  for (const auto& s : v) p.push_back(s.c_str());
+  write_attr(loc, path, name, p.data(), p.size(), scalar, string_type(kind).id());
+}
 }  // namespace
 
-void Object::attr(const std::string& name, const std::string& value) const {
-  const char* s = value.c_str();
-  write_attr(h_.id(), path_, name, &s, 1, true, utf8_string_type().id());
+void Object::attr(const std::string& name, const std::string& value, Str kind) const {
+  write_strings(h_.id(), path_, name, {value}, true, kind);
 }
-void Object::attr(const std::string& name, const std::vector<std::string>& value) const {
-  std::vector<const char*> s;
-  for (const auto& v : value) s.push_back(v.c_str());
+void Object::attr(const std::string& name, const std::vector<std::string>& value, Str kind) const {
   // a list stays a list even of one (H5MD `boundary` has one entry per dimension)
-  write_attr(h_.id(), path_, name, s.data(), s.size(), false, utf8_string_type().id());
+  write_strings(h_.id(), path_, name, value, false, kind);
+}
+void Object::attr_reference(const std::string& name, const Object& target) const {
+  hobj_ref_t ref;
+  check_status(H5Rcreate(&ref, target.id(), ".", H5R_OBJECT, -1), "reference to " + target.path());
+  write_attr(h_.id(), path_, name, &ref, 1, true, H5T_STD_REF_OBJ);
 }
 void Object::attr(const std::string& name, double value) const {
   write_attr(h_.id(), path_, name, &value, 1, true, H5T_NATIVE_DOUBLE);
@@ -195,7 +213,8 @@ std::string Object::attr_string(const std::string& name) const {
   if (H5Tget_class(type.id()) != H5T_STRING) throw IoError("HDF5: attribute " + name + " on " + path_ + " is not a string");
   if (H5Tis_variable_str(type.id()) > 0) {
     char* s = nullptr;
-    Handle mem = utf8_string_type();
+    // HDF5 converts no charset into another: read in the file's
+    Handle mem = string_type(H5Tget_cset(type.id()) == H5T_CSET_UTF8 ? Str::Utf8 : Str::Ascii);
     check_status(H5Aread(a.id(), mem.id(), &s), "read attribute " + name);
     std::string out = s ? s : "";
     H5free_memory(s);

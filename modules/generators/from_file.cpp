@@ -106,10 +106,11 @@ LoadedAggregate read_csv(const std::string& path) {
 double units_per_metre(const h5::Dataset& ds, const std::string& where) {
   if (!ds.has_attr("unit")) return 1.0;
   const std::string u = ds.attr_string("unit");
-  static const std::map<std::string, double> known{{"m", 1.0},   {"mm", 1e3},  {"um", 1e6},        {"nm", 1e9},
-                                                   {"A", 1e10}, {"pm", 1e12}, {"Angstrom", 1e10}};
+  // "Ang" is the H5MD units module's Angstrom; "Angstrom" and "A" are MDAnalysis'.
+  static const std::map<std::string, double> known{{"m", 1.0},    {"mm", 1e3},       {"um", 1e6}, {"nm", 1e9},
+                                                   {"Ang", 1e10}, {"Angstrom", 1e10}, {"A", 1e10}, {"pm", 1e12}};
   if (auto it = known.find(u); it != known.end()) return it->second;
-  throw IoError(fmt::format("{}: length unit '{}' is not one of m, mm, um, nm, Angstrom, pm", where, u));
+  throw IoError(fmt::format("{}: length unit '{}' is not one of m, mm, um, nm, Ang, pm", where, u));
 }
 
 LoadedAggregate read_h5md(const std::string& path, long long frame) {

@@ -86,20 +86,21 @@ void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& r
     const char* u = std::getenv("USER");
     author = u && *u ? u : "unknown";
   }
-  h5md.group("author").attr("name", author);
+  // String types as H5MD 1.1 and its units module prescribe them (hdf5.hpp, Str).
+  h5md.group("author").attr("name", author, h5::Str::Fixed);
   auto creator = h5md.group("creator");
-  creator.attr("name", std::string("aggflow"));
-  creator.attr("version", std::string(AGGFLOW_VERSION_STRING));
+  creator.attr("name", std::string("aggflow"), h5::Str::Fixed);
+  creator.attr("version", std::string(AGGFLOW_VERSION_STRING), h5::Str::Fixed);
 
   auto agg = f.group("particles/aggregate");
   auto box = agg.group("box");
   box.attr("dimension", std::int64_t{3});
-  box.attr("boundary", std::vector<std::string>{"none", "none", "none"});
+  box.attr("boundary", std::vector<std::string>{"none", "none", "none"}, h5::Str::Fixed);
   // Fixed (time-independent) data: a plain dataset (H5MD 1.1 §"time-independent data").
   std::vector<double> radius_nm(st.radius);
   for (auto& r : radius_nm) r *= kNmPerM;
-  agg.write("radius", {n_}, radius_nm).attr("unit", std::string("nm"));
-  agg.write("mass", {n_}, st.mass).attr("unit", std::string("kg"));
+  agg.write("radius", {n_}, radius_nm).attr("unit", std::string("nm"), h5::Str::Ascii);
+  agg.write("mass", {n_}, st.mass).attr("unit", std::string("kg"), h5::Str::Ascii);
   const std::vector<std::uint64_t> vec_shape{n_, 3};
   pos_ = make_series(agg.group("position"), vec_shape, false);
   vel_ = make_series(agg.group("velocity"), vec_shape, false);
@@ -107,26 +108,27 @@ void H5md::open(const Scene& s, const ParticleState& st, const nlohmann::json& r
   // H5MD units module: `unit` on each value and time dataset (lengths in nm, the rest SI).
   auto units = h5md.group("modules/units");
   units.attr("version", std::vector<std::int64_t>{1, 0});
-  units.attr("system", std::string("SI"));
-  pos_.value.attr("unit", std::string("nm"));
-  vel_.value.attr("unit", std::string("m s-1"));
-  omega_.value.attr("unit", std::string("s-1"));
+  units.attr("system", std::string("SI"), h5::Str::Ascii);
+  pos_.value.attr("unit", std::string("nm"), h5::Str::Ascii);
+  vel_.value.attr("unit", std::string("m s-1"), h5::Str::Ascii);
+  omega_.value.attr("unit", std::string("s-1"), h5::Str::Ascii);
 
   // Bonds per frame: H5MD connectivity, pairs of particle indices padded with -1 to [6N, 2].
   auto con = f.group("connectivity/aggregate");
   auto bonds = con.group("bonds");
   bonds_ = make_series(bonds, {max_bonds_, 2}, true);
-  bonds.attr("particles_group", std::string("/particles/aggregate"));
+  bonds.attr_reference("particles_group", agg);  // H5MD 1.1: an object reference
   bonds.attr("bond_gap_m", bond_gap_);
   bonds.attr("fill_value", std::int64_t{-1});
 
   auto obs = f.group("observables");
   df_ = make_series(obs.group("df"), {}, false);
   rg_ = make_series(obs.group("rg"), {}, false);
-  rg_.value.attr("unit", std::string("nm"));
+  rg_.value.attr("unit", std::string("nm"), h5::Str::Ascii);
   clusters_ = make_series(obs.group("n_clusters"), {}, true);
   nbonds_ = make_series(obs.group("n_bonds"), {}, true);
-  for (Series* ser : {&pos_, &vel_, &omega_, &bonds_, &df_, &rg_, &clusters_, &nbonds_}) ser->time.attr("unit", std::string("s"));
+  for (Series* ser : {&pos_, &vel_, &omega_, &bonds_, &df_, &rg_, &clusters_, &nbonds_})
+    ser->time.attr("unit", std::string("s"), h5::Str::Ascii);
 
   auto par = f.group("parameters");
   par.attr("config", resolved_config.dump());

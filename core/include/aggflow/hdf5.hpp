@@ -3,8 +3,9 @@
 // throws IoError naming the file and object. Enough for H5MD particle output, fields and reading
 // them back; not a general binding.
 //
-// Strings are written as variable-length UTF-8, the type h5py hands back as `str` and that H5MD
-// readers (MDAnalysis) compare against their tables; fixed-length ones come back as bytes.
+// Strings are variable-length UTF-8 (h5py hands them back as `str`) unless a format prescribes
+// otherwise: H5MD 1.1 wants fixed-length strings for its metadata and the box boundary, and its
+// units module variable-length ASCII for `unit` and `system` (Str below).
 
 #include "aggflow/error.hpp"
 
@@ -35,6 +36,13 @@ class Handle {
   hid id_ = -1;
 };
 
+/// How a string attribute is stored.
+enum class Str {
+  Utf8,   ///< variable-length UTF-8: the default
+  Ascii,  ///< variable-length ASCII (H5MD units module: `unit`, `system`)
+  Fixed   ///< fixed-length ASCII, null-terminated (H5MD 1.1: author, creator, box boundary)
+};
+
 /// A group or a dataset: what carries attributes.
 class Object {
  public:
@@ -42,8 +50,10 @@ class Object {
   Object(Handle h, std::string path) : h_(std::move(h)), path_(std::move(path)) {}
   hid id() const { return h_.id(); }
   const std::string& path() const { return path_; }
-  void attr(const std::string& name, const std::string& value) const;
-  void attr(const std::string& name, const std::vector<std::string>& value) const;
+  void attr(const std::string& name, const std::string& value, Str kind = Str::Utf8) const;
+  void attr(const std::string& name, const std::vector<std::string>& value, Str kind = Str::Utf8) const;
+  /// An HDF5 object reference to `target` (H5MD: `particles_group` of a connectivity element).
+  void attr_reference(const std::string& name, const Object& target) const;
   void attr(const std::string& name, double value) const;
   void attr(const std::string& name, std::int64_t value) const;
   void attr(const std::string& name, const std::vector<std::int64_t>& value) const;

@@ -30,8 +30,8 @@ void FieldWriter::write(const LatticeSolver& s, long long step, double time_s) {
                       nz = region_.hi[2] - region_.lo[2];
   std::string gname = fmt::format("fields/step_{:09d}", step);
   auto g = file_.group(gname);
-  g.write("velocity", {nz, ny, nx, 3}, u).attr("unit", std::string("m s-1"));
-  g.write("density", {nz, ny, nx}, rho).attr("unit", std::string("kg m-3"));
+  g.write("velocity", {nz, ny, nx, 3}, u).attr("unit", std::string("m s-1"), h5::Str::Ascii);
+  g.write("density", {nz, ny, nx}, rho).attr("unit", std::string("kg m-3"), h5::Str::Ascii);
   g.attr("time_s", time_s);
   g.attr("step", static_cast<std::int64_t>(step));
   file_.flush();
