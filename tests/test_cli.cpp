@@ -135,6 +135,14 @@ TEST_CASE("validate: a sweep's bad `set:` entry and a compare overlay's misspelt
   CHECK_THAT(r.out, Contains(cmp + ":6:36: unknown key 'position_updat' in integrator") &&
                         Contains("did you mean 'position_update'?") && Contains("[case b]"));
 
+  // an overlay in a file of its own: the diagnostic points into that file
+  const auto ov = write_file(d, "overlay.yaml", "run:\n  dt_s: -1.0e-9\n");
+  const auto cmp2 = write_file(d, "compare2.yaml", "base: " + kReference + "\nvariants: [{name: a, overlay: overlay.yaml}]\n");
+  r = cli("validate " + cmp2);
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Contains(ov + ":2:9: 'dt_s' = -1e-09 is out of range"));
+
   const auto ok = write_file(d, "ok.yaml", "base: " + kReference + "\nvariants: [{name: a}, {name: b, set: [run.seed=2]}]\n");
   r = cli("validate " + ok);
   INFO(r.out);
