@@ -23,14 +23,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Load and build one config; every problem found is returned (none: it would run).
-std::vector<Diagnostic> check_config(const std::string& file, const LoadOptions& opt, Registries& reg,
-                                     const fs::path& scratch) {
+/// Load and build one config as `aggflow run` would, without running (throws what that throws).
+void check_config(const std::string& file, const LoadOptions& opt, Registries& reg, const fs::path& scratch) {
+  RunConfig cfg = load_config(file, opt, reg);
+  // Building the components catches what only they can check (e.g. a dt above the stability bound).
+  Simulation sim(cfg, reg, scratch, spdlog::default_logger());
+  sim.check_buildable();
+}
+
+/// The same for one case of a sweep or compare file: every problem found (none: it would run).
+std::vector<Diagnostic> check_case(const std::string& file, const LoadOptions& opt, Registries& reg,
+                                   const fs::path& scratch) {
   try {
-    RunConfig cfg = load_config(file, opt, reg);
-    // Building the components catches what only they can check (e.g. a dt above the stability bound).
-    Simulation sim(cfg, reg, scratch, spdlog::default_logger());
-    sim.check_buildable();
+    check_config(file, opt, reg, scratch);
     return {};
   } catch (const ConfigError& e) {
     return e.diagnostics();
@@ -68,8 +73,7 @@ int validate_command(const ValidateArgs& a, Registries& reg) {
     LoadOptions opt;
     opt.overrides = a.sets;
     opt.extra_plugins = a.extra_plugins;
-    const auto diags = check_config(a.file, opt, reg, scratch);
-    if (!diags.empty()) throw ConfigError(diags);
+    check_config(a.file, opt, reg, scratch);
     if (!a.quiet) std::cout << a.file << ": ok\n";
     return 0;
   }
@@ -86,7 +90,7 @@ int validate_command(const ValidateArgs& a, Registries& reg) {
       opt.override_marks.push_back({"--set #" + std::to_string(k + 1) + " '" + a.sets[k] + "'", 1, 1});
     }
     opt.extra_plugins = a.extra_plugins;
-    for (const auto& d : check_config(st.base.string(), opt, reg, scratch)) {
+    for (const auto& d : check_case(st.base.string(), opt, reg, scratch)) {
       auto [it, fresh] = index.emplace(d.str(), found.size());
       if (fresh) found.push_back({d, {}});
       found[it->second].second.push_back(c.id);
