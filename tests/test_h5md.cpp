@@ -1,5 +1,6 @@
 // The h5md output (H5MD 1.1 layout, docs/aggregates.md) and reading it back through from_file.
 #include "agg_test_support.hpp"
+#include "aggflow/build_info.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/hdf5.hpp"
 #include "aggflow/registry.hpp"
@@ -8,6 +9,7 @@
 #include "modules/output/h5md.hpp"
 
 #include <catch2/catch.hpp>
+#include <hdf5.h>
 
 using namespace aggflow;
 namespace gen = aggflow::generators;
@@ -96,6 +98,81 @@ TEST_CASE("h5md: H5MD 1.1 layout", "[h5md]") {
   CHECK(cfg["aggregate"]["n"] == 20);
 }
 
+namespace {
+/// How attribute `name` of object `path` stores its string.
+struct StringType {
+  bool string = false, variable = false, utf8 = false;
+};
+StringType string_type(const h5::File& f, const std::string& path, const std::string& name) {
+  h5::Handle a(H5Aopen_by_name(f.id(), path.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT));
+  REQUIRE(a.valid());
+  h5::Handle t(H5Aget_type(a.id()));
+  StringType s;
+  s.string = H5Tget_class(t.id()) == H5T_STRING;
+  s.variable = s.string && H5Tis_variable_str(t.id()) > 0;
+  s.utf8 = s.string && H5Tget_cset(t.id()) == H5T_CSET_UTF8;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("h5md: string types as H5MD 1.1 and its units module prescribe them; lengths in nm", "[h5md]") {
+  const auto dir = aggtest::temp_dir("h5md-strings");
+  auto w = write_three_frames(dir);
+  h5::File f(w.file, h5::File::Mode::ReadOnly);
+  struct Want {
+    std::string path, name;
+    bool variable, utf8;
+  };
+  const std::vector<Want> strings{
+      // H5MD 1.1: fixed-length
+      {"h5md/author", "name", false, false},
+      {"h5md/creator", "name", false, false},
+      {"h5md/creator", "version", false, false},
+      {"particles/aggregate/box", "boundary", false, false},
+      // units module: variable-length ASCII
+      {"h5md/modules/units", "system", true, false},
+      {"particles/aggregate/position/value", "unit", true, false},
+      {"particles/aggregate/position/time", "unit", true, false},
+      {"particles/aggregate/velocity/value", "unit", true, false},
+      {"particles/aggregate/radius", "unit", true, false},
+      {"observables/rg/value", "unit", true, false},
+      // aggflow's own: variable-length UTF-8 (str in h5py)
+      {"parameters", "config", true, true}};
+  for (const auto& s : strings) {
+    INFO(s.path << " @" << s.name);
+    const auto t = string_type(f, s.path, s.name);
+    CHECK(t.string);
+    CHECK(t.variable == s.variable);
+    CHECK(t.utf8 == s.utf8);
+  }
+  CHECK(f.open_group("h5md/author").attr_string("name").size() > 0);
+  CHECK(f.open_group("h5md/creator").attr_string("version") == AGGFLOW_VERSION_STRING);
+  CHECK(f.open_dataset("particles/aggregate/position/value").attr_string("unit") == "nm");
+  CHECK(f.open_dataset("particles/aggregate/position/time").attr_string("unit") == "s");
+  CHECK(f.open_dataset("particles/aggregate/velocity/value").attr_string("unit") == "m s-1");
+  // `boundary`: one entry per dimension, as H5MD 1.1 requires of the box
+  h5::Handle b(H5Aopen_by_name(f.id(), "particles/aggregate/box", "boundary", H5P_DEFAULT, H5P_DEFAULT));
+  h5::Handle space(H5Aget_space(b.id()));
+  hsize_t n = 0;
+  REQUIRE(H5Sget_simple_extent_ndims(space.id()) == 1);
+  H5Sget_simple_extent_dims(space.id(), &n, nullptr);
+  CHECK(n == 3);
+  // connectivity: particles_group is an object reference to the particle group
+  h5::Handle pg(H5Aopen_by_name(f.id(), "connectivity/aggregate/bonds", "particles_group", H5P_DEFAULT, H5P_DEFAULT));
+  h5::Handle pgt(H5Aget_type(pg.id()));
+  REQUIRE(H5Tequal(pgt.id(), H5T_STD_REF_OBJ) > 0);
+  hobj_ref_t ref;
+  REQUIRE(H5Aread(pg.id(), H5T_STD_REF_OBJ, &ref) >= 0);
+  h5::Handle target(H5Rdereference2(f.id(), H5P_DEFAULT, H5R_OBJECT, &ref));
+  char name[64] = {};
+  H5Iget_name(target.id(), name, sizeof name);
+  CHECK(std::string(name) == "/particles/aggregate");
+  // positions in nm: the stored value is 1e9 times the state's metres
+  const auto x = f.open_dataset("particles/aggregate/position/value").read_double();
+  CHECK(x[3 * 20 * 2 + 4] == Approx(1e9 * w.frames[2].x[1].y()).epsilon(1e-15));
+  CHECK(f.open_dataset("particles/aggregate/radius").read_double()[0] == Approx(1000.0));
+}
+
 TEST_CASE("h5md: write, then read back through from_file", "[h5md]") {
   const auto dir = aggtest::temp_dir("h5md-roundtrip");
   auto w = write_three_frames(dir);
@@ -105,8 +182,9 @@ TEST_CASE("h5md: write, then read back through from_file", "[h5md]") {
     auto a = gen::read_h5md(w.file, frame);
     REQUIRE(a.x.size() == ref.size());
     REQUIRE(a.r.size() == ref.size());
-    for (std::size_t i = 0; i < ref.size(); ++i) CHECK(a.x[i] == ref.x[i]);
-    CHECK(a.r[3] == ref.radius[3]);
+    // stored in nm: back in metres to round-off
+    for (std::size_t i = 0; i < ref.size(); ++i) CHECK((a.x[i] - ref.x[i]).norm() <= 1e-15 * ref.x[i].norm());
+    CHECK(a.r[3] == Approx(ref.radius[3]).epsilon(1e-15));
   }
   // Through the component, with format auto-detected from the HDF5 signature.
   aggtest::GapSpring spring(0.5e-9);
@@ -116,13 +194,32 @@ TEST_CASE("h5md: write, then read back through from_file", "[h5md]") {
   gen::FromFile g(aggtest::make_params(decl, {{"path", w.file}, {"center", false}}), scene);
   auto st = g.generate(scene);
   REQUIRE(st.size() == 20);
-  CHECK(st.x[7] == w.frames[2].x[7]);
+  CHECK((st.x[7] - w.frames[2].x[7]).norm() <= 1e-15 * w.frames[2].x[7].norm());
   CHECK_THROWS_AS(gen::read_h5md(w.file, 3), ConfigError);
   try {
     gen::read_h5md(w.file, -4);
   } catch (const ConfigError& e) {
     CHECK_THAT(std::string(e.what()), Catch::Contains("/particles/aggregate/position/value") && Catch::Contains("3 frames"));
   }
+}
+
+TEST_CASE("h5md: from_file honours the length unit of other writers and of older files", "[h5md]") {
+  const auto dir = aggtest::temp_dir("h5md-units");
+  auto make = [&](const std::string& name, const std::string& unit, double scale) {
+    const auto path = (dir / name).string();
+    h5::File f(path, h5::File::Mode::Create);
+    auto pos = f.group("particles/aggregate/position");
+    auto v = pos.create_series("value", {2, 3});
+    const std::vector<double> x{0, 0, 0, scale * 2.0005e-6, 0, 0};
+    v.append(x.data(), x.size());
+    if (!unit.empty()) v.attr("unit", unit);
+    return path;
+  };
+  CHECK(gen::read_h5md(make("metres.h5", "", 1.0), -1).x[1].x() == 2.0005e-6);  // aggflow before nm: no unit
+  CHECK(gen::read_h5md(make("m.h5", "m", 1.0), -1).x[1].x() == 2.0005e-6);
+  CHECK(gen::read_h5md(make("angstrom.h5", "Ang", 1e10), -1).x[1].x() == Approx(2.0005e-6).epsilon(1e-15));
+  CHECK_THROWS_WITH(gen::read_h5md(make("furlong.h5", "furlong", 1.0), -1),
+                    Catch::Contains("length unit 'furlong'") && Catch::Contains("nm"));
 }
 
 TEST_CASE("h5md: a file without the position dataset names the dataset", "[h5md]") {

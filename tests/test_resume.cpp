@@ -3,6 +3,7 @@
 // bit for bit (free draining and LBM+IBM); a killed sweep resumes its unfinished case from its
 // checkpoint; a corrupt checkpoint is refused.
 #include "shell.hpp"
+#include "temp_dir.hpp"
 
 #include "aggflow/hdf5.hpp"
 
@@ -33,12 +34,7 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::path(AGGFLOW_BINARY_DIR) / "test-out" / ("resume-" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return aggflow::test::unique_temp_dir("resume-" + name); }
 
 const std::string kSource = AGGFLOW_SOURCE_DIR;
 

@@ -1,6 +1,7 @@
 #include "aggflow/config.hpp"
 
 #include "aggflow/plugin.hpp"
+#include "aggflow/yaml_file.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -101,6 +102,7 @@ struct Decoder {
   std::map<std::string, SourceMark> override_marks;  // normalised path -> --set mark
   std::set<std::string> defaulted;  // top-level blocks filled in from default_config_yaml()
   std::vector<Diagnostic> diags;
+  std::set<std::string> rejected;  // keys given with a wrong value (already reported)
 
   SourceMark mark_of(const YAML::Node& n, const std::string& path) const {
     // A value set by --set, or inside a block that --set replaced as a whole.
@@ -111,9 +113,7 @@ struct Decoder {
     }
     const std::string top = path.substr(0, path.find_first_of(".["));
     if (defaulted.count(top)) return {"<default " + top + " block>", 0, 0};
-    auto m = n.Mark();
-    if (m.line < 0) return {file, 0, 0};
-    return {file, m.line + 1, m.column + 1};
+    return aggflow::mark_of(file, n);
   }
   void error(const SourceMark& m, const std::string& msg) { diags.push_back({m.str(), msg}); }
   void error(const YAML::Node& n, const std::string& path, const std::string& msg) { error(mark_of(n, path), msg); }
@@ -210,9 +210,13 @@ struct Decoder {
         }
         if (kv.second.IsNull()) continue;  // `key: ~` means "not given"
         auto v = decode_value(*spec, kv.second, kpath);
-        if (!v) continue;
+        if (!v) {
+          rejected.insert(kpath);
+          continue;
+        }
         if (auto m = check_range(*spec, *v); !m.empty()) {
           error(kv.second, kpath, m);
+          rejected.insert(kpath);
           continue;
         }
         ValueOrigin origin = override_marks.count(kpath) ? ValueOrigin::Override : ValueOrigin::Config;
@@ -317,8 +321,7 @@ std::string normalise(const std::vector<std::string>& toks) {
   return s;
 }
 
-void apply_override(YAML::Node& root, const std::string& text, int k, Decoder& dec) {
-  const SourceMark here{fmt::format("--set #{} '{}'", k + 1, text), 1, 1};
+void apply_override(YAML::Node& root, const std::string& text, const SourceMark& here, Decoder& dec) {
   auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
     dec.error(here, "an override must read key.path=value (e.g. --set run.duration_strain=0)");
@@ -389,7 +392,12 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
   dec.check_duplicates(root, "");
   // Defaults first, so that --set can reach into a block the file does not name.
   merge_defaults(root, YAML::Load(default_config_yaml()), dec.defaulted);
-  for (std::size_t k = 0; k < opt.overrides.size(); ++k) apply_override(root, opt.overrides[k], static_cast<int>(k), dec);
+  for (std::size_t k = 0; k < opt.overrides.size(); ++k) {
+    const SourceMark here = k < opt.override_marks.size() && !opt.override_marks[k].file.empty()
+                                ? opt.override_marks[k]
+                                : SourceMark{fmt::format("--set #{} '{}'", k + 1, opt.overrides[k]), 1, 1};
+    apply_override(root, opt.overrides[k], here, dec);
+  }
 
   // Plugins first: they may register the types named below.
   const std::string base_dir = std::filesystem::path(name).parent_path().string();
@@ -457,7 +465,9 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
   }
   if (cfg.run.has("dt_fraction_of_bound") && cfg.run.given("dt_s"))
     dec.error(cfg.run.item("dt_s")->mark, "give either run.dt_s or run.dt_fraction_of_bound, not both");
-  int n_ratio = cfg.study.has("ffp_max_N") + cfg.study.has("fn_ratio") + cfg.study.has("ft_ratio");
+  // A ratio given with a wrong value counts as given: its own error says what is wrong.
+  auto given = [&](const char* k) { return cfg.study.has(k) || dec.rejected.count(std::string("study.") + k) > 0; };
+  int n_ratio = given("ffp_max_N") + given("fn_ratio") + given("ft_ratio");
   if (n_ratio != 0 && n_ratio != 3)
     dec.error(dec.mark_of(root["study"], "study"),
               "study.ffp_max_N, study.fn_ratio and study.ft_ratio go together: give all three or none");
@@ -474,30 +484,14 @@ RunConfig load_impl(YAML::Node root, const std::string& name, const LoadOptions&
 }  // namespace
 
 RunConfig load_config(const std::string& file, const LoadOptions& opt, Registries& reg) {
-  YAML::Node root;
-  if (!std::filesystem::exists(file)) throw ConfigError(file + ":1:1", "no such config file");
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}:{}", file, e.mark.line + 1, e.mark.column + 1),
-                      "YAML syntax error: " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file + ":1:1", "cannot read the config file");
-  }
-  RunConfig cfg = load_impl(root, file, opt, reg);
-  std::ifstream in(file, std::ios::binary);
-  cfg.source_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::string text;
+  RunConfig cfg = load_impl(load_yaml_file(file, "config file", &text), file, opt, reg);
+  cfg.source_text = std::move(text);
   return cfg;
 }
 
 RunConfig load_config_string(const std::string& yaml, const std::string& name, const LoadOptions& opt, Registries& reg) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}:{}", name, e.mark.line + 1, e.mark.column + 1), "YAML syntax error: " + e.msg);
-  }
-  RunConfig cfg = load_impl(root, name, opt, reg);
+  RunConfig cfg = load_impl(load_yaml_string(yaml, name), name, opt, reg);
   cfg.source_text = yaml;
   return cfg;
 }

@@ -6,11 +6,13 @@
 #include "aggflow/simulation.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -28,29 +30,57 @@ std::string yaml_text(const YAML::Node& n) {
   return e.c_str();
 }
 
-std::vector<std::string> parse_sets(const YAML::Node& n, const std::string& where) {
-  std::vector<std::string> out;
+std::vector<Override> parse_sets(const YAML::Node& n, const fs::path& file) {
+  std::vector<Override> out;
   if (!n || n.IsNull()) return out;
   if (n.IsSequence()) {
     for (const auto& s : n) {
       if (!s.IsScalar() || s.Scalar().find('=') == std::string::npos)
-        throw ConfigError(where, "a `set:` list item must be a string 'key.path=value'");
-      out.push_back(s.Scalar());
+        throw ConfigError(where(file, s), "a `set:` list item must be a string 'key.path=value'");
+      out.push_back({s.Scalar(), mark_of(file.string(), s)});
     }
   } else if (n.IsMap()) {
-    for (const auto& kv : n) out.push_back(kv.first.Scalar() + "=" + yaml_text(kv.second));
+    for (const auto& kv : n) out.push_back({kv.first.Scalar() + "=" + yaml_text(kv.second), mark_of(file.string(), kv.second)});
   } else {
-    throw ConfigError(where, "`set:` must be a list of 'key.path=value' strings or a mapping key.path: value");
+    throw ConfigError(where(file, n), "`set:` must be a list of 'key.path=value' strings or a mapping key.path: value");
   }
   return out;
 }
 
-void flatten_overlay(const YAML::Node& n, const std::string& prefix, std::vector<std::string>& out) {
+void flatten_overlay(const YAML::Node& n, const std::string& prefix, const fs::path& file, std::vector<Override>& out) {
   if (n.IsMap()) {
-    for (const auto& kv : n) flatten_overlay(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar(), out);
+    for (const auto& kv : n)
+      flatten_overlay(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar(), file, out);
   } else if (!prefix.empty()) {
-    out.push_back(prefix + "=" + yaml_text(n));
+    out.push_back({prefix + "=" + yaml_text(n), mark_of(file.string(), n)});
   }
+}
+
+YAML::Node open_study_file(const fs::path& file, const std::string& kind, const std::vector<std::string>& keys,
+                           const std::string& what_it_is, StudyFile& st, std::vector<Override>& common) {
+  const YAML::Node root = load_yaml_file(file.string(), kind + " file");
+  if (!root.IsMap()) throw ConfigError(file.string() + ":1:1", "a " + kind + " file is " + what_it_is);
+  const std::string allowed = fmt::format("{}", fmt::join(keys, ", "));
+  for (const auto& kv : root)
+    if (std::find(keys.begin(), keys.end(), kv.first.Scalar()) == keys.end())
+      throw ConfigError(where(file, kv.first), "unknown key '" + kv.first.Scalar() + "' in a " + kind + " file; allowed: " + allowed);
+  if (!root["base"] || !root["base"].IsScalar())
+    throw ConfigError(file.string() + ":1:1", "`base:` (the run config, relative to the " + kind + " file) is required");
+  st.kind = kind;
+  st.file = file;
+  st.base = (file.parent_path() / root["base"].Scalar()).lexically_normal();
+  if (!fs::exists(st.base)) throw ConfigError(where(file, root["base"]), "base config '" + st.base.string() + "' does not exist");
+  if (const YAML::Node j = root["jobs"]) {
+    if (!j.IsScalar() || !YAML::convert<int>::decode(j, st.jobs) || st.jobs < 1)
+      throw ConfigError(where(file, j), "`jobs:` must be a positive integer (cases run at once), got '" + yaml_text(j) + "'");
+  }
+  common = parse_sets(root["set"], file);
+  return root;
+}
+
+std::string study_kind(const YAML::Node& root) {
+  if (!root.IsMap() || !root["base"]) return "";
+  return root["variants"] ? "compare" : "sweep";
 }
 
 std::string sanitize_id(const std::string& s) {
