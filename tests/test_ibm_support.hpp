@@ -4,6 +4,8 @@
 // of the step contract (docs/design.md): begin_step, forces, update, end_step.
 #include "agg_test_support.hpp"
 #include "modules/flow/lbm/ibm/lbm_ibm_flow.hpp"
+#include "modules/flow/lbm/ibm/roma_kernel.hpp"
+#include "modules/flow/lbm/ibm/validation_cases.hpp"
 #include "modules/integrators/semi_implicit.hpp"
 
 #include <catch2/catch.hpp>

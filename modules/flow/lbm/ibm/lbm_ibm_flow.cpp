@@ -2,7 +2,7 @@
 
 #include "aggflow/error.hpp"
 #include "modules/flow/lbm/ibm/perturbation_output.hpp"
-#include "modules/flow/lbm/validation.hpp"
+#include "modules/flow/lbm/ibm/validation_cases.hpp"
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -17,10 +17,6 @@ namespace aggflow::lbm::ibm {
 namespace {
 using Clk = std::chrono::steady_clock;
 double secs(Clk::time_point a, Clk::time_point b) { return std::chrono::duration<double>(b - a).count(); }
-int wrap(int i, int n) {
-  i %= n;
-  return i < 0 ? i + n : i;
-}
 }  // namespace
 
 void LbmIbmFlow::declare(ParamDecl& d) {
@@ -98,62 +94,61 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                                      re_p, p_.real("particle_reynolds_max"), speedup_));
   // the Stokes criterion of the whole particle cloud (an aggregate of 50 is ~10 Rp in radius)
   {
-    double ragg = phys_.particle_radius;
+    double cloud_radius = phys_.particle_radius;
     if (s.size() > 1) {
       const Eigen::Vector3d c = s.centroid();
-      for (std::size_t i = 0; i < s.size(); ++i) ragg = std::max(ragg, (s.x[i] - c).norm() + s.radius[i]);
+      for (std::size_t i = 0; i < s.size(); ++i) cloud_radius = std::max(cloud_radius, (s.x[i] - c).norm() + s.radius[i]);
     }
-    aggregate_radius_ = ragg;
-    const double re_a = speedup_ * phys_.shear_rate * ragg * ragg / nu_phys;
+    aggregate_radius_ = cloud_radius;
+    const double re_a = speedup_ * phys_.shear_rate * cloud_radius * cloud_radius / nu_phys;
     if (re_a > p_.real("aggregate_reynolds_max"))
       throw NumericalError(fmt::format("lbm_ibm: lattice Reynolds number of the particle cloud S gamma-dot R_agg^2/nu = "
                                        "{:.4g} (R_agg = {:.4g} m) is above the bound aggregate_reynolds_max = {:.4g} "
                                        "(flow.aggregate_reynolds_max); lower flow.lattice_speedup (now {:.4g})",
-                                       re_a, ragg, p_.real("aggregate_reynolds_max"), speedup_));
+                                       re_a, cloud_radius, p_.real("aggregate_reynolds_max"), speedup_));
   }
   lbm_->setup(model_scene_, s);
-  const UnitMap& u = lbm_->units();
-  r_lat_ = phys_.particle_radius / u.dx;
+  const UnitMap& units = lbm_->units();
+  domain_ = {lbm_->solver().grid(), lbm_->solver().spec().boundary.kind == Boundary::Periodic};
+  r_lat_ = phys_.particle_radius / units.dx;
   if (r_lat_ < 1.5 && log_) log_->warn("lbm_ibm: Rp = {:.3g} dx: the 3-point kernel needs Rp of a few dx", r_lat_);
   // The interface's radius offset depends on tau (docs/ibm.md, "Retraction and tau"): by default the
   // shell is retracted by the offset measured at this tau; a retraction given in the config is used
   // as it is, with a warning when it leaves the hydrodynamic radius visibly off Rp.
-  retraction_ = p_.has("retraction") ? p_.real("retraction") : hydrodynamic_offset_dx(u.tau);
-  radius_error_dx_ = hydrodynamic_offset_dx(u.tau) - retraction_;
+  retraction_ = p_.has("retraction") ? p_.real("retraction") : hydrodynamic_offset_dx(units.tau);
+  radius_error_dx_ = hydrodynamic_offset_dx(units.tau) - retraction_;
   if (std::abs(radius_error_dx_) > 0.05 && log_)
     log_->warn("lbm_ibm: at tau = {:.4g} the spheres' hydrodynamic radius is about Rp {:+.2f} dx ({:+.1f} % of Rp; "
                "measured offset {:.3f} dx, flow.retraction {:.3f} dx): drag and torque are off by more than that; "
                "leave flow.retraction out (it then follows tau) or set it to {:.2f} (docs/ibm.md, \"Retraction and tau\")",
-               u.tau, radius_error_dx_, 100.0 * radius_error_dx_ / r_lat_, hydrodynamic_offset_dx(u.tau), retraction_,
-               hydrodynamic_offset_dx(u.tau));
+               units.tau, radius_error_dx_, 100.0 * radius_error_dx_ / r_lat_, hydrodynamic_offset_dx(units.tau), retraction_,
+               hydrodynamic_offset_dx(units.tau));
   shells_ = particle_shells(r_lat_, p_.real("marker_spacing"), retraction_,
                             static_cast<int>(p_.integer("inner_layers")), p_.str("marker_distribution"));
   markers_.clear();
   for (std::size_t i = 0; i < s.size(); ++i)
-    for (const auto& sh : shells_)
-      for (const auto& o : sh.offsets) {
+    for (const auto& shell : shells_)
+      for (const auto& offset : shell.offsets) {
         Marker m;
         m.particle = static_cast<int>(i);
-        m.area = sh.area;
-        m.offset = o;
-        m.j.setZero();
-        m.u.setZero();
-        m.force.setZero();
+        m.area = shell.area;
+        m.offset = offset;
         markers_.push_back(m);
       }
+  stencils_.clear();
   held_.assign(s.size(), HeldForce{});
-  owed_p_.assign(s.size(), Eigen::Vector3d::Zero());
-  owed_l_.assign(s.size(), Eigen::Vector3d::Zero());
+  owed_momentum_.assign(s.size(), Eigen::Vector3d::Zero());
+  owed_angular_momentum_.assign(s.size(), Eigen::Vector3d::Zero());
   // inner fluid (of the lattice's density) moved as a solid body by the inner shells
-  const double vol = 4.0 / 3.0 * std::numbers::pi * std::pow(phys_.particle_radius, 3);
-  const double mf = model_scene_.physics.fluid_density * vol;
+  const double volume = 4.0 / 3.0 * std::numbers::pi * std::pow(phys_.particle_radius, 3);
+  const double inner_fluid_mass = model_scene_.physics.fluid_density * volume;
   if (p_.str("inner_inertia") == "fluid" && !s.empty()) {
-    inner_mass_ = std::min(mf, s.mass[0]);
-    inner_inertia_ = std::min(0.4 * mf * phys_.particle_radius * phys_.particle_radius, s.inertia[0]);
-    if (mf > s.mass[0] * (1 + 1e-12) && log_)
+    inner_mass_ = std::min(inner_fluid_mass, s.mass[0]);
+    inner_inertia_ = std::min(0.4 * inner_fluid_mass * phys_.particle_radius * phys_.particle_radius, s.inertia[0]);
+    if (inner_fluid_mass > s.mass[0] * (1 + 1e-12) && log_)
       log_->info("lbm_ibm: inner fluid mass {:.4g} kg above the particle mass {:.4g} kg (lattice_speedup {}): alpha "
                  "capped at the particle mass (Stokes limit, docs/ibm.md)",
-                 mf, s.mass[0], speedup_);
+                 inner_fluid_mass, s.mass[0], speedup_);
   }
   field_interval_ = p_.integer("field_interval");
   out_dir_ = scene.out_dir.empty() ? std::filesystem::path(".") : scene.out_dir;
@@ -162,242 +157,185 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
     log_->info("lbm_ibm: Rp = {:.3g} dx, {} marker shells ({} markers per particle, outer A_M = {:.3g} dx^2), "
                "lattice_speedup {}, lattice Re_p = {:.3g}, {} DEM steps per lattice step",
                r_lat_, shells_.size(), s.empty() ? 0 : markers_.size() / s.size(), shells_[0].area, speedup_, re_p,
-               u.substeps);
-}
-
-namespace {
-/// Visit the nodes of a marker's 3x3x3 Roma stencil with non-zero weight: f(cell, w). Periodic in x
-/// and y (and z for a periodic box); next to a z wall the part of the stencil beyond it is dropped.
-template <class M, class F>
-inline void for_each_stencil_node(const M& m, const Grid& g, bool periodic_z, F&& f) {
-  for (int c = 0; c < 3; ++c) {
-    int z = m.sz.first + c;
-    if (periodic_z) z = wrap(z, g.nz);
-    else if (z < 0 || z >= g.nz) continue;
-    for (int b = 0; b < 3; ++b) {
-      const int y = wrap(m.sy.first + b, g.ny);
-      for (int a = 0; a < 3; ++a) {
-        const double w = m.sx.w[a] * m.sy.w[b] * m.sz.w[c];
-        if (w == 0.0) continue;
-        f(g.index(wrap(m.sx.first + a, g.nx), y, z), w);
-      }
-    }
-  }
-}
-}  // namespace
-
-void LbmIbmFlow::gather_node_moments() {
-  const LatticeSolver& sol = lbm_->solver();
-  const Grid& g = sol.grid();
-  const bool periodic_z = sol.spec().boundary.kind == Boundary::Periodic;
-  if (node_stamp_.size() != g.cells()) {
-    node_stamp_.assign(g.cells(), 0);
-    node_slot_.assign(g.cells(), 0);
-    node_epoch_ = 0;
-  }
-  if (++node_epoch_ == 0) {  // wrapped after 2^32 lattice steps: clear the stamps once
-    std::fill(node_stamp_.begin(), node_stamp_.end(), 0u);
-    node_epoch_ = 1;
-  }
-  // 1. the distinct cells under all stencils, in first-visit order (serial: cheap, 27 per marker)
-  prev_cells_.swap(node_cells_);
-  node_cells_.clear();
-  for (const auto& m : markers_)
-    for_each_stencil_node(m, g, periodic_z, [&](std::size_t cell, double) {
-      if (node_stamp_[cell] == node_epoch_) return;
-      node_stamp_[cell] = node_epoch_;
-      node_slot_[cell] = static_cast<std::uint32_t>(node_cells_.size());
-      node_cells_.push_back(cell);
-    });
-  // 2. their moments, each once
-  node_moments_.resize(node_cells_.size());
-  const long long nc = static_cast<long long>(node_cells_.size());
-#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
-  for (long long k = 0; k < nc; ++k) {
-    const std::size_t cell = node_cells_[k];
-    // bare momentum j = rho u - F/2 (node() adds half of the force the cell holds now: the force
-    // field of the previous step, which couple() clears only after the interpolation)
-    double r;
-    std::array<double, 3> uc;
-    sol.node(cell, r, uc);
-    const auto fc = sol.cell_force(cell);
-    node_moments_[k] = {r, r * uc[0] - 0.5 * fc[0], r * uc[1] - 0.5 * fc[1], r * uc[2] - 0.5 * fc[2]};
-  }
-}
-
-void LbmIbmFlow::interpolate_moments(Marker& m) const {
-  const LatticeSolver& sol = lbm_->solver();
-  double rho = 0, wsum = 0;
-  Eigen::Vector3d j = Eigen::Vector3d::Zero();
-  for_each_stencil_node(m, sol.grid(), sol.spec().boundary.kind == Boundary::Periodic, [&](std::size_t cell, double w) {
-    const auto& q = node_moments_[node_slot_[cell]];  // gathered by gather_node_moments() this step
-    rho += w * q[0];
-    j += w * Eigen::Vector3d(q[1], q[2], q[3]);
-    wsum += w;
-  });
-  m.rho = wsum > 0 ? rho / wsum : 1.0;
-  m.j = wsum > 0 ? Eigen::Vector3d(j / wsum) : Eigen::Vector3d::Zero();
-}
-
-Eigen::Vector3d LbmIbmFlow::interpolate_field(const Marker& m, const double* F) const {
-  const LatticeSolver& sol = lbm_->solver();
-  const std::size_t n = sol.grid().cells();
-  Eigen::Vector3d r = Eigen::Vector3d::Zero();
-  double wsum = 0;
-  for_each_stencil_node(m, sol.grid(), sol.spec().boundary.kind == Boundary::Periodic, [&](std::size_t cell, double w) {
-    r += w * Eigen::Vector3d(F[cell], F[n + cell], F[2 * n + cell]);
-    wsum += w;
-  });
-  return wsum > 0 ? Eigen::Vector3d(r / wsum) : r;
-}
-
-void LbmIbmFlow::spread(const Marker& m, const Eigen::Vector3d& f, double* F) const {
-  const LatticeSolver& sol = lbm_->solver();
-  const std::size_t n = sol.grid().cells();
-  for_each_stencil_node(m, sol.grid(), sol.spec().boundary.kind == Boundary::Periodic, [&](std::size_t cell, double w) {
-    F[cell] += w * f.x();
-    F[n + cell] += w * f.y();
-    F[2 * n + cell] += w * f.z();
-  });
+               units.substeps);
 }
 
 void LbmIbmFlow::couple(const ParticleState& s) {
-  LatticeSolver& sol = lbm_->solver();
-  const Grid& g = sol.grid();
-  const UnitMap& u = lbm_->units();
-  const std::size_t ncell = g.cells();
-  double* F = sol.force_field();
-  const auto gu = sol.uniform_force();
-  const Eigen::Vector3d half_ext(0.5 * gu[0], 0.5 * gu[1], 0.5 * gu[2]);
-  const std::size_t np = s.size();
-  // 1. interpolation
-  std::vector<Eigen::Vector3d> cl(np);
-  for (std::size_t p = 0; p < np; ++p)
-    cl[p] = s.x[p] / u.dx + Eigen::Vector3d(0.5 * g.nx - 0.5, 0.5 * g.ny - 0.5, 0.5 * g.nz - 0.5);
-  const long long nm = static_cast<long long>(markers_.size());
-#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
-  for (long long k = 0; k < nm; ++k) {
-    Marker& m = markers_[k];
-    const Eigen::Vector3d pos = cl[m.particle] + m.offset;
-    m.sx = roma_stencil(pos.x());
-    m.sy = roma_stencil(pos.y());
-    m.sz = roma_stencil(pos.z());
-  }
+  double* field = lbm_->solver().force_field();
+  place_markers(s);
   gather_node_moments();
-#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
-  for (long long k = 0; k < nm; ++k) {
+  interpolate();
+  clear_force_field(field);  // after interpolating: the moments' half-force correction reads it
+  linear_reaction();
+  forecast_motion(s);
+  marker_forces();
+  spread_forces(field);
+  extra_forcing_passes(field);
+  sample_marker_slip(field);
+  reactions(s);
+  hand_back_owed_momentum(s, field);
+  have_held_ = true;
+}
+
+/// The stencil of every marker at its particle's current position.
+void LbmIbmFlow::place_markers(const ParticleState& s) {
+  const Grid& g = domain_.grid;
+  const double dx = lbm_->units().dx;
+  // lattice coordinates of the particle centres (node k at k, the domain centred on the origin)
+  std::vector<Eigen::Vector3d> centre(s.size());
+  for (std::size_t p = 0; p < s.size(); ++p)
+    centre[p] = s.x[p] / dx + Eigen::Vector3d(0.5 * g.nx - 0.5, 0.5 * g.ny - 0.5, 0.5 * g.nz - 0.5);
+  stencils_.resize(markers_.size());
+  const long long n = static_cast<long long>(markers_.size());
+#pragma omp parallel for schedule(static) num_threads(threads())
+  for (long long k = 0; k < n; ++k) stencils_[k] = stencil_at(centre[markers_[k].particle] + markers_[k].offset);
+}
+
+/// The moments of every node under a stencil, once per node.
+void LbmIbmFlow::gather_node_moments() { node_moments_.gather(lbm_->solver(), domain_, stencils_, threads()); }
+
+/// rho_M and j_M at every marker, from the populations of the current lattice.
+void LbmIbmFlow::interpolate() {
+  const auto uf = lbm_->solver().uniform_force();
+  // the uniform body force's half step acts on the velocity of this collision
+  const Eigen::Vector3d half_uniform_force(0.5 * uf[0], 0.5 * uf[1], 0.5 * uf[2]);
+  const long long n = static_cast<long long>(markers_.size());
+#pragma omp parallel for schedule(static) num_threads(threads())
+  for (long long k = 0; k < n; ++k) {
     Marker& m = markers_[k];
-    interpolate_moments(m);
-    m.j += half_ext;  // the uniform body force's half step acts on the velocity of this collision
+    const Moments q = node_moments_.interpolate(stencils_[k], domain_);
+    m.rho = q.rho;
+    m.j = q.j + half_uniform_force;
   }
-  // The IBM's own field, rebuilt every lattice step. Only spread() writes it, and only under the
-  // stencils, so after a full clear once only last step's stencil cells need zeroing (a full
-  // clear of 3 doubles per node was a third of the IBM's cost in the study's box).
+}
+
+/// Zero the IBM's force field, rebuilt every lattice step: only spreading writes it, under the
+/// stencils, so after one full clear only last step's stencil cells can be non-zero.
+void LbmIbmFlow::clear_force_field(double* field) {
+  const std::size_t n = domain_.cells();
   if (!field_cleared_) {
-    std::fill(F, F + 3 * ncell, 0.0);
+    std::fill(field, field + 3 * n, 0.0);
     field_cleared_ = true;
   } else {
-    for (const std::size_t c : prev_cells_) F[c] = F[ncell + c] = F[2 * ncell + c] = 0.0;
+    for (const std::size_t c : node_moments_.previous_cells()) field[c] = field[n + c] = field[2 * n + c] = 0.0;
   }
-  // The reaction -sum F_M is linear in the particle's velocity (u_M = v + omega x r_M):
-  //   F(v, omega) = beta v + G,  T(v, omega) = beta_rot omega + G_rot   (isotropic parts; docs/ibm.md).
-  // Predict the particle's mean velocity over the coming DEM sub-steps from that linear form and the
-  // forces already in the accumulator, and force the fluid towards it: the fluid then sees the motion
-  // the particle will have (no lag between the two, stable for any density ratio).
-  const double fconv = u.force_to_si(1.0);                 // lattice force -> N
-  const double bconv = u.rho * u.dx * u.dx * u.dx / u.dt;  // lattice beta -> kg/s
-  std::vector<double> bp(np, 0.0), br(np, 0.0), asum(np, 0.0), ar2(np, 0.0);
-  std::vector<Eigen::Vector3d> G(np, Eigen::Vector3d::Zero()), Gr(np, Eigen::Vector3d::Zero());
+}
+
+/// The reaction -sum F_M is linear in the particle's velocity (u_M = v + omega x r_M):
+///   F(v, omega) = beta v + F_rest,  T(v, omega) = beta_rot omega + T_rest   (isotropic parts; docs/ibm.md).
+void LbmIbmFlow::linear_reaction() {
+  const UnitMap& units = lbm_->units();
+  const double beta_to_si = units.rho * units.dx * units.dx * units.dx / units.dt;  // lattice beta -> kg/s
+  coupling_.assign(held_.size(), ParticleCoupling{});
   for (const auto& m : markers_) {
-    // reaction of this marker at v = 0, omega = 0: +2 A j (the rest is beta v, beta_rot omega)
-    G[m.particle] += 2.0 * m.area * m.j;
-    Gr[m.particle] += m.offset.cross(2.0 * m.area * m.j);
-    bp[m.particle] -= 2.0 * m.area * m.rho;
-    br[m.particle] -= 2.0 * m.area * m.rho * (2.0 / 3.0) * m.offset.squaredNorm();
-    asum[m.particle] += m.area;
-    ar2[m.particle] += m.area * m.offset.squaredNorm();
+    ParticleCoupling& pc = coupling_[m.particle];
+    pc.force_at_rest += 2.0 * m.area * m.j;
+    pc.torque_at_rest += m.offset.cross(2.0 * m.area * m.j);
+    pc.beta_lat -= 2.0 * m.area * m.rho;
+    pc.beta_rot_lat -= 2.0 * m.area * m.rho * (2.0 / 3.0) * m.offset.squaredNorm();
+    pc.area += m.area;
+    pc.area_r2 += m.area * m.offset.squaredNorm();
   }
-  const long long sub = std::max<long long>(1, u.substeps);
-  const double dt_dem = u.dt / static_cast<double>(sub);
-  std::vector<Eigen::Vector3d> vl(np), wl(np), vstar(np), wstar(np);
-  for (std::size_t p = 0; p < np; ++p) {
+  for (auto& pc : coupling_) {
+    pc.beta = pc.beta_lat * beta_to_si;
+    pc.beta_rot = pc.beta_rot_lat * beta_to_si * units.dx * units.dx;
+  }
+}
+
+/// Each particle's mean velocity over the coming DEM sub-steps, forecast by the integrator from the
+/// linear form: the fluid is forced towards the motion the particle will have (no lag between the
+/// two, stable for any density ratio; docs/ibm.md, "Coupling order").
+void LbmIbmFlow::forecast_motion(const ParticleState& s) {
+  const UnitMap& units = lbm_->units();
+  const double force_to_si = units.force_to_si(1.0);
+  const long long substeps = std::max<long long>(1, units.substeps);
+  const double dt_dem = units.dt / static_cast<double>(substeps);
+  const Integrator& integrator = *model_scene_.integrator;
+  for (std::size_t p = 0; p < coupling_.size(); ++p) {
+    ParticleCoupling& pc = coupling_[p];
     if (fixed_) {
-      vstar[p].setZero();
-      wstar[p].setZero();
+      pc.v.setZero();
+      pc.omega.setZero();
     } else {
-      const double beta = bp[p] * bconv, beta_rot = br[p] * bconv * u.dx * u.dx;
-      // Only the particle's inertia and the hydrodynamic linear form enter the prediction: the pair
-      // forces of the first sub-step are stiff and change within nanoseconds (Born wall), so holding
-      // them over a lattice step would force the fluid with a velocity the particle has only briefly
-      // (and drive bonded pairs apart). What the particle does differently over the sub-steps is
-      // handed to the fluid at the next lattice step (momentum_correction). The forecast is the
-      // integrator's own (docs/ibm.md, "Coupling order").
-      const Integrator& integ = *model_scene_.integrator;
-      vstar[p] = integ.mean_velocity(s.mass[p] - inner_mass_, s.v[p], G[p] * fconv, beta, dt_dem, sub);
-      wstar[p] = integ.mean_velocity(s.inertia[p] - inner_inertia_, s.omega[p], Gr[p] * fconv * u.dx, beta_rot, dt_dem, sub);
+      // Only the inertia and the hydrodynamic linear form enter: the pair forces are stiff and change
+      // within nanoseconds (Born wall), so holding them over a lattice step would force the fluid with
+      // a velocity the particle has only briefly (and drive bonded pairs apart). What the particle
+      // does differently is handed to the fluid at the next lattice step (momentum_correction).
+      pc.v = integrator.mean_velocity(s.mass[p] - inner_mass_, s.v[p], pc.force_at_rest * force_to_si, pc.beta,
+                                      dt_dem, substeps);
+      pc.omega = integrator.mean_velocity(s.inertia[p] - inner_inertia_, s.omega[p],
+                                          pc.torque_at_rest * force_to_si * units.dx, pc.beta_rot, dt_dem, substeps);
     }
-    vl[p] = vstar[p] * (u.dt / u.dx);
-    wl[p] = wstar[p] * u.dt;
+    pc.v_lat = pc.v * (units.dt / units.dx);
+    pc.omega_lat = pc.omega * units.dt;
   }
-#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
-  for (long long k = 0; k < nm; ++k) {
+}
+
+/// F_M = 2 A_M (rho_M u_M - j_M): the momentum exchange of a full-way bounce-back,
+/// sum_i [f(-c_i) - f(c_i) + 2 w_i rho (c_i.u)/c_s^2] c_i (docs/ibm.md, "Marker force").
+void LbmIbmFlow::marker_forces() {
+  const long long n = static_cast<long long>(markers_.size());
+#pragma omp parallel for schedule(static) num_threads(threads())
+  for (long long k = 0; k < n; ++k) {
     Marker& m = markers_[k];
-    m.u = vl[m.particle] + wl[m.particle].cross(m.offset);
-    // 2. momentum exchange of a full-way bounce-back: sum_i [f(-c_i) - f(c_i) + 2 w_i rho (c_i.u)/c_s^2] c_i
-    m.force = 2.0 * m.area * (m.rho * m.u - m.j);
+    const ParticleCoupling& pc = coupling_[m.particle];
+    m.velocity = pc.v_lat + pc.omega_lat.cross(m.offset);
+    m.force = 2.0 * m.area * (m.rho * m.velocity - m.j);
   }
-  // 3. spread (serial: stencils of neighbouring particles overlap)
-  for (const auto& m : markers_) spread(m, m.force, F);
-  // further direct-forcing passes: correct the remaining slip at the markers
-  for (int it = 1; it < iterations_; ++it) {
-    std::vector<Eigen::Vector3d> dF(markers_.size());
-#pragma omp parallel for schedule(static) num_threads(std::max(1, model_scene_.threads))
-    for (long long k = 0; k < nm; ++k) {
+}
+
+/// F_M into the force field (serial: the stencils of neighbouring markers overlap).
+void LbmIbmFlow::spread_forces(double* field) const {
+  for (std::size_t k = 0; k < markers_.size(); ++k) spread(stencils_[k], domain_, markers_[k].force, field);
+}
+
+/// Further direct-forcing passes (forcing_iterations > 1): correct the slip left at the markers.
+void LbmIbmFlow::extra_forcing_passes(double* field) {
+  const long long n = static_cast<long long>(markers_.size());
+  for (int pass = 1; pass < iterations_; ++pass) {
+    std::vector<Eigen::Vector3d> correction(markers_.size());
+#pragma omp parallel for schedule(static) num_threads(threads())
+    for (long long k = 0; k < n; ++k) {
       const Marker& m = markers_[k];
-      const Eigen::Vector3d uf = (m.j + 0.5 * interpolate_field(m, F)) / m.rho;
-      dF[k] = 2.0 * m.area * m.rho * (m.u - uf);
+      const Eigen::Vector3d u_fluid = (m.j + 0.5 * interpolate_field(stencils_[k], domain_, field)) / m.rho;
+      correction[k] = 2.0 * m.area * m.rho * (m.velocity - u_fluid);
     }
     for (std::size_t k = 0; k < markers_.size(); ++k) {
-      markers_[k].force += dF[k];
-      spread(markers_[k], dF[k], F);
+      markers_[k].force += correction[k];
+      spread(stencils_[k], domain_, correction[k], field);
     }
   }
-  // slip diagnostic (after the last pass)
-  if (markers_.size() && lattice_steps_ % 50 == 0) {  // sampled every 50 lattice steps
-    max_marker_slip_ = 0;
-    for (const auto& m : markers_) {
-      const Eigen::Vector3d uf = (m.j + 0.5 * interpolate_field(m, F)) / m.rho;
-      max_marker_slip_ = std::max(max_marker_slip_, (uf - m.u).norm());
-    }
+}
+
+/// The largest slip |u_fluid - u_M| left after the last pass (summary), every 50 lattice steps.
+void LbmIbmFlow::sample_marker_slip(const double* field) {
+  if (markers_.empty() || lattice_steps_ % 50 != 0) return;
+  max_marker_slip_ = 0;
+  for (std::size_t k = 0; k < markers_.size(); ++k) {
+    const Marker& m = markers_[k];
+    const Eigen::Vector3d u_fluid = (m.j + 0.5 * interpolate_field(stencils_[k], domain_, field)) / m.rho;
+    max_marker_slip_ = std::max(max_marker_slip_, (u_fluid - m.velocity).norm());
   }
-  // reactions
-  std::vector<Eigen::Vector3d> Fp(np, Eigen::Vector3d::Zero()), Tp(np, Eigen::Vector3d::Zero());
+}
+
+/// The reactions -sum F_M, -sum r_M x F_M on each particle and the linear form held over the DEM
+/// sub-steps (add_forces).
+void LbmIbmFlow::reactions(const ParticleState& s) {
+  const UnitMap& units = lbm_->units();
+  const double force_to_si = units.force_to_si(1.0);
+  const std::size_t np = held_.size();
+  std::vector<Eigen::Vector3d> force(np, Eigen::Vector3d::Zero()), torque(np, Eigen::Vector3d::Zero());
   for (const auto& m : markers_) {
-    Fp[m.particle] -= m.force;
-    Tp[m.particle] -= m.offset.cross(m.force);
-  }
-  if (correction_ == "total" && np > 1 && !fixed_) {
-    // the sum over the particles (internal pair forces cancel), shared equally; the angular part about
-    // the origin: sum (L_i + x_i x E_i) = N (x_c x E/N) + N L'  =>  L' = (L_tot - x_c x E_tot) / N
-    Eigen::Vector3d Et = Eigen::Vector3d::Zero(), Lt = Eigen::Vector3d::Zero(), xc = Eigen::Vector3d::Zero();
-    for (std::size_t p = 0; p < np; ++p) {
-      Et += owed_p_[p];
-      Lt += owed_l_[p] + s.x[p].cross(owed_p_[p]);
-      xc += s.x[p];
-    }
-    xc /= static_cast<double>(np);
-    const Eigen::Vector3d e = Et / static_cast<double>(np), l = (Lt - xc.cross(Et)) / static_cast<double>(np);
-    for (std::size_t p = 0; p < np; ++p) {
-      owed_p_[p] = e;
-      owed_l_[p] = l + (xc - s.x[p]).cross(e);  // so that x_p x e + owed_l_[p] sums to Lt
-    }
+    force[m.particle] -= m.force;
+    torque[m.particle] -= m.offset.cross(m.force);
   }
   for (std::size_t p = 0; p < np; ++p) {
+    const ParticleCoupling& pc = coupling_[p];
     HeldForce& h = held_[p];
-    h.v_ref = vstar[p];
-    h.omega_ref = wstar[p];
-    h.force = Fp[p] * fconv;
-    h.torque = Tp[p] * fconv * u.dx;
+    h.v_ref = pc.v;
+    h.omega_ref = pc.omega;
+    h.force = force[p] * force_to_si;
+    h.torque = torque[p] * force_to_si * units.dx;
     if (fixed_) {
       // pinned: a stiff drag towards rest, no other force (the measured reaction is kept in h.force)
       h.alpha = h.alpha_rot = 0;
@@ -407,31 +345,59 @@ void LbmIbmFlow::couple(const ParticleState& s) {
       h.gamma_rot.setZero();
       continue;
     }
-    h.beta = bp[p] * bconv;
-    h.beta_rot = br[p] * bconv * u.dx * u.dx;
+    h.beta = pc.beta;
+    h.beta_rot = pc.beta_rot;
     h.gamma = h.force - h.beta * h.v_ref;
     h.gamma_rot = h.torque - h.beta_rot * h.omega_ref;
     h.alpha = inner_mass_;
     h.alpha_rot = inner_inertia_;
-    // hand the momentum given to the particle through beta since the last lattice step to the fluid
-    const Eigen::Vector3d E = owed_p_[p] * (u.dt / (u.rho * std::pow(u.dx, 4)));  // lattice momentum
-    const Eigen::Vector3d L = owed_l_[p] * (u.dt / (u.rho * std::pow(u.dx, 5)));  // lattice angular momentum
-    owed_p_[p].setZero();
-    owed_l_[p].setZero();
-    if (E.squaredNorm() == 0.0 && L.squaredNorm() == 0.0) continue;
-    // a uniform force for the momentum, a rigid rotation about the markers' area centroid for the
-    // angular momentum (no net force: the linear balance stays exact)
-    Eigen::Vector3d rc = Eigen::Vector3d::Zero();
-    for (const auto& m : markers_)
-      if (m.particle == static_cast<int>(p)) rc += m.area * m.offset;
-    rc /= asum[p];
-    for (const auto& m : markers_) {
-      if (m.particle != static_cast<int>(p)) continue;
-      const Eigen::Vector3d f = -E * (m.area / asum[p]) - (1.5 * m.area / ar2[p]) * L.cross(m.offset - rc);
-      spread(m, f, F);
+  }
+}
+
+/// Hand the momentum the particles received through beta since the last lattice step (end_step) to
+/// the fluid: a uniform force over each particle's markers for the momentum, a rigid rotation about
+/// their area centroid for the angular momentum (no net force: the linear balance stays exact).
+void LbmIbmFlow::hand_back_owed_momentum(const ParticleState& s, double* field) {
+  if (fixed_) return;
+  const std::size_t np = held_.size();
+  if (correction_ == "total" && np > 1) {
+    // The sum over the particles (internal pair forces cancel), shared equally; the angular part
+    // about the origin: sum (L_p + x_p x E_p) = N (x_c x E/N) + N L'  =>  L' = (L_tot - x_c x E_tot) / N.
+    Eigen::Vector3d total_p = Eigen::Vector3d::Zero(), total_l = Eigen::Vector3d::Zero(),
+                    centroid = Eigen::Vector3d::Zero();
+    for (std::size_t p = 0; p < np; ++p) {
+      total_p += owed_momentum_[p];
+      total_l += owed_angular_momentum_[p] + s.x[p].cross(owed_momentum_[p]);
+      centroid += s.x[p];
+    }
+    centroid /= static_cast<double>(np);
+    const Eigen::Vector3d share_p = total_p / static_cast<double>(np),
+                          share_l = (total_l - centroid.cross(total_p)) / static_cast<double>(np);
+    for (std::size_t p = 0; p < np; ++p) {
+      owed_momentum_[p] = share_p;
+      owed_angular_momentum_[p] = share_l + (centroid - s.x[p]).cross(share_p);  // x_p x share_p + this sums to total_l
     }
   }
-  have_held_ = true;
+  const UnitMap& units = lbm_->units();
+  for (std::size_t p = 0; p < np; ++p) {
+    const Eigen::Vector3d momentum = owed_momentum_[p] * (units.dt / (units.rho * std::pow(units.dx, 4)));
+    const Eigen::Vector3d angular = owed_angular_momentum_[p] * (units.dt / (units.rho * std::pow(units.dx, 5)));
+    owed_momentum_[p].setZero();
+    owed_angular_momentum_[p].setZero();
+    if (momentum.squaredNorm() == 0.0 && angular.squaredNorm() == 0.0) continue;
+    const ParticleCoupling& pc = coupling_[p];
+    Eigen::Vector3d area_centroid = Eigen::Vector3d::Zero();
+    for (const auto& m : markers_)
+      if (m.particle == static_cast<int>(p)) area_centroid += m.area * m.offset;
+    area_centroid /= pc.area;
+    for (std::size_t k = 0; k < markers_.size(); ++k) {
+      const Marker& m = markers_[k];
+      if (m.particle != static_cast<int>(p)) continue;
+      const Eigen::Vector3d f =
+          -momentum * (m.area / pc.area) - (1.5 * m.area / pc.area_r2) * angular.cross(m.offset - area_centroid);
+      spread(stencils_[k], domain_, f, field);
+    }
+  }
 }
 
 void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
@@ -457,7 +423,7 @@ void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
   }
   last_x_ = s.x;
   last_v_ = s.v;
-  last_w_ = s.omega;
+  last_omega_ = s.omega;
   last_exit_ = Clk::now();
   have_exit_ = true;
 }
@@ -480,8 +446,8 @@ void LbmIbmFlow::end_step(const ParticleState& s, const Clock& c) {
   // owed to the fluid at the next lattice step.
   if (!have_held_ || fixed_ || !correct_) return;
   for (std::size_t p = 0; p < s.size(); ++p) {
-    owed_p_[p] += held_[p].beta * (s.v[p] - held_[p].v_ref) * c.dt;
-    owed_l_[p] += held_[p].beta_rot * (s.omega[p] - held_[p].omega_ref) * c.dt;
+    owed_momentum_[p] += held_[p].beta * (s.v[p] - held_[p].v_ref) * c.dt;
+    owed_angular_momentum_[p] += held_[p].beta_rot * (s.omega[p] - held_[p].omega_ref) * c.dt;
   }
 }
 
@@ -501,8 +467,8 @@ constexpr std::size_t kHeldDoubles = 4 + 6 * 3;
 void LbmIbmFlow::save(const StateArchive::Scope& a) const {
   lbm_->save(a.scope("lbm"));
   a.put("held", held_to_vector(held_));
-  a.put("owed_momentum", owed_p_);
-  a.put("owed_angular_momentum", owed_l_);
+  a.put("owed_momentum", owed_momentum_);
+  a.put("owed_angular_momentum", owed_angular_momentum_);
   a.put("diagnostics", std::vector<double>{have_held_ ? 1.0 : 0.0, static_cast<double>(lattice_steps_), max_marker_slip_,
                                            t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
   std::vector<double> force(3 * markers_.size());
@@ -511,36 +477,37 @@ void LbmIbmFlow::save(const StateArchive::Scope& a) const {
   a.put("marker_force", force);
   a.put("last_x", last_x_);
   a.put("last_v", last_v_);
-  a.put("last_omega", last_w_);
+  a.put("last_omega", last_omega_);
   if (pert_) pert_->index().save(a.scope("perturbation"));
 }
 
 void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   const std::size_t np = held_.size();
-  const auto& h = a.doubles("held", kHeldDoubles * np);
-  auto owed_p = a.vectors("owed_momentum", np), owed_l = a.vectors("owed_angular_momentum", np);
-  const auto& d = a.doubles("diagnostics", 7);
-  const auto& mf = a.doubles("marker_force", 3 * markers_.size());
+  const auto& held = a.doubles("held", kHeldDoubles * np);
+  auto owed_momentum = a.vectors("owed_momentum", np), owed_angular = a.vectors("owed_angular_momentum", np);
+  const auto& diagnostics = a.doubles("diagnostics", 7);
+  const auto& marker_force = a.doubles("marker_force", 3 * markers_.size());
   lbm_->restore(a.scope("lbm"));
   for (std::size_t p = 0; p < np; ++p) {
-    const double* v = h.data() + kHeldDoubles * p;
-    HeldForce& x = held_[p];
-    x.alpha = v[0], x.beta = v[1], x.alpha_rot = v[2], x.beta_rot = v[3];
+    const double* v = held.data() + kHeldDoubles * p;
+    HeldForce& h = held_[p];
+    h.alpha = v[0], h.beta = v[1], h.alpha_rot = v[2], h.beta_rot = v[3];
     std::size_t k = 4;
-    for (auto* w : {&x.gamma, &x.gamma_rot, &x.force, &x.torque, &x.v_ref, &x.omega_ref})
+    for (auto* w : {&h.gamma, &h.gamma_rot, &h.force, &h.torque, &h.v_ref, &h.omega_ref})
       for (int c = 0; c < 3; ++c) (*w)[c] = v[k++];
   }
-  owed_p_ = std::move(owed_p);
-  owed_l_ = std::move(owed_l);
-  have_held_ = d[0] != 0.0;
-  lattice_steps_ = static_cast<long long>(d[1]);
-  max_marker_slip_ = d[2];
-  t_lattice_ = d[3], t_ibm_ = d[4], t_dem_ = d[5];
-  dem_intervals_ = static_cast<long long>(d[6]);
-  for (std::size_t k = 0; k < markers_.size(); ++k) markers_[k].force = {mf[3 * k], mf[3 * k + 1], mf[3 * k + 2]};
+  owed_momentum_ = std::move(owed_momentum);
+  owed_angular_momentum_ = std::move(owed_angular);
+  have_held_ = diagnostics[0] != 0.0;
+  lattice_steps_ = static_cast<long long>(diagnostics[1]);
+  max_marker_slip_ = diagnostics[2];
+  t_lattice_ = diagnostics[3], t_ibm_ = diagnostics[4], t_dem_ = diagnostics[5];
+  dem_intervals_ = static_cast<long long>(diagnostics[6]);
+  for (std::size_t k = 0; k < markers_.size(); ++k)
+    markers_[k].force = {marker_force[3 * k], marker_force[3 * k + 1], marker_force[3 * k + 2]};
   last_x_ = a.vectors("last_x");
   last_v_ = a.vectors("last_v");
-  last_w_ = a.vectors("last_omega");
+  last_omega_ = a.vectors("last_omega");
   // The force field is restored with the lattice; clear it in full at the next lattice step (the
   // stencil cells of the last step are not saved).
   field_cleared_ = false;
@@ -579,7 +546,7 @@ double LbmIbmFlow::drag_coefficient(double r) const {
 
 Eigen::Vector3d LbmIbmFlow::owed_momentum() const {
   Eigen::Vector3d e = Eigen::Vector3d::Zero();
-  for (const auto& o : owed_p_) e += o;
+  for (const auto& o : owed_momentum_) e += o;
   return e;
 }
 
@@ -592,8 +559,8 @@ Eigen::Vector3d LbmIbmFlow::fluid_momentum() const {
       const double f = sol.population(i, cell);
       j += f * Eigen::Vector3d(kCx[i], kCy[i], kCz[i]);
     }
-  const UnitMap& u = lbm_->units();
-  return j * (u.rho * std::pow(u.dx, 4) / u.dt);
+  const UnitMap& units = lbm_->units();
+  return j * (units.rho * std::pow(units.dx, 4) / units.dt);
 }
 
 Eigen::Vector3d LbmIbmFlow::mean_fluid_velocity() const {
@@ -606,101 +573,14 @@ Eigen::Vector3d LbmIbmFlow::mean_fluid_velocity() const {
     sol.node(cell, rho, v);
     m += Eigen::Vector3d(v[0], v[1], v[2]);
   }
-  const UnitMap& u = lbm_->units();
-  return m / static_cast<double>(n) * (u.dx / u.dt);
-}
-
-// ---------------------------------------------------------------- reference values
-
-double hydrodynamic_offset_dx(double tau) {
-  // tools/lbm_work_precision.py --part coupled --retractions 0 --taus 0.65,0.8,1.0,1.5 (mean over R = 3..8)
-  // At tau = 1 the table holds 0.36, the value calibrated first (docs/ibm.md; measured 0.361-0.367).
-  static constexpr std::array<std::array<double, 2>, 4> kTable{{{0.65, 0.563}, {0.8, 0.457}, {1.0, 0.36}, {1.5, 0.207}}};
-  if (tau <= kTable.front()[0]) return kTable.front()[1];
-  if (tau >= kTable.back()[0]) return kTable.back()[1];
-  for (std::size_t k = 1; k < kTable.size(); ++k)
-    if (tau <= kTable[k][0]) {
-      const double w = (tau - kTable[k - 1][0]) / (kTable[k][0] - kTable[k - 1][0]);
-      return (1.0 - w) * kTable[k - 1][1] + w * kTable[k][1];
-    }
-  return kTable.back()[1];
-}
-
-double sangani_acrivos_K(double chi) {
-  const double phi = std::numbers::pi / 6.0 * chi * chi * chi;
-  const double c = std::cbrt(phi);
-  const double inv = 1.0 - 1.7601 * c + phi - 1.5593 * phi * phi + 3.9799 * std::pow(phi, 8.0 / 3.0) -
-                     3.0734 * std::pow(phi, 10.0 / 3.0);
-  return 1.0 / inv;
-}
-
-double sangani_acrivos_reference(double chi) {
-  if (std::abs(chi - 0.125) < 1e-9) return 1.2140;
-  if (std::abs(chi - 0.25) < 1e-9) return 1.5304;
-  if (std::abs(chi - 0.5) < 1e-9) return 2.8420;
-  return sangani_acrivos_K(chi);
-}
-
-double hydrodynamic_radius(double F, double mu, double U, double L, double R_guess) {
-  auto f = [&](double R) { return 6.0 * std::numbers::pi * mu * R * U * sangani_acrivos_K(2.0 * R / L) - F; };
-  double lo = 0.3 * R_guess, hi = std::min(2.0 * R_guess, 0.6 * L);
-  if (f(lo) * f(hi) > 0) return std::nan("");
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (f(lo) * f(mid) <= 0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-nlohmann::json LbmIbmFlow::validation_result() const {
-  if (validation_ == "none" || held_.empty()) return nullptr;
-  auto tol = [&](double def) { return p_.has("ibm_validation_tolerance") ? p_.real("ibm_validation_tolerance") : def; };
-  const double mu = phys_.fluid_viscosity, R = phys_.particle_radius, gd = phys_.shear_rate;
-  const UnitMap& u = lbm_->units();
-  if (validation_ == "sphere_drag") {
-    const Grid& g = lbm_->solver().grid();
-    const double L = g.nx * u.dx;
-    const double U = mean_fluid_velocity().x();
-    const double Fx = held_[0].force.x();
-    const double K = Fx / (6.0 * std::numbers::pi * mu * R * U);
-    const double chi = 2.0 * R / L;
-    const double ref = sangani_acrivos_reference(chi);
-    auto b = validation_block("sphere_drag", "drag factor K = F / (6 pi mu R U), periodic simple cubic array", K, ref,
-                              std::abs(K - ref) / ref, tol(0.1));
-    const double Rh = hydrodynamic_radius(Fx, mu, U, L, R);
-    b["chi"] = chi;
-    b["radius_dx"] = R / u.dx;
-    b["hydrodynamic_radius_m"] = Rh;
-    b["hydrodynamic_radius_offset_dx"] = (Rh - R) / u.dx;
-    b["mean_velocity_m_s"] = U;
-    b["force_N"] = Fx;
-    return b;
-  }
-  if (validation_ == "sphere_torque") {
-    const double ref = 8.0 * std::numbers::pi * mu * R * R * R * 0.5 * gd;
-    const double T = held_[0].torque.y();
-    return validation_block("sphere_torque", "torque T_y on a fixed sphere in shear (N m), ref 8 pi mu R^3 gamma-dot/2", T,
-                            ref, std::abs(T - ref) / ref, tol(0.1));
-  }
-  if (validation_ == "sphere_spin") {
-    const double ref = 0.5 * gd;
-    const double w = last_w_.empty() ? 0.0 : last_w_[0].y();
-    return validation_block("sphere_spin", "spin omega_y of a torque-free sphere in shear (1/s), ref gamma-dot/2", w, ref,
-                            std::abs(w - ref) / ref, tol(0.05));
-  }
-  if (validation_ == "advection") {
-    const double ref = last_x_.empty() ? 0.0 : gd * last_x_[0].z();
-    const double v = last_v_.empty() ? 0.0 : last_v_[0].x();
-    return validation_block("advection", "v_x of a free sphere off the zero plane (m/s), ref gamma-dot z_c", v, ref,
-                            std::abs(v - ref) / std::abs(ref), tol(0.05));
-  }
-  return nullptr;
+  const UnitMap& units = lbm_->units();
+  return m / static_cast<double>(n) * (units.dx / units.dt);
 }
 
 void LbmIbmFlow::summary(nlohmann::json& j) const {
   lbm_->summary(j);
   nlohmann::json b;
-  const UnitMap& u = lbm_->units();
+  const UnitMap& units = lbm_->units();
   const double nu_phys = phys_.fluid_viscosity / phys_.fluid_density;
   b["kernel"] = "roma_3point";
   b["coupling"] = "niu2006_momentum_exchange";
@@ -721,11 +601,11 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
   // dimensionless numbers of the run
   b["dimensionless"] = {
       {"particle_reynolds_physical", phys_.shear_rate * phys_.particle_radius * phys_.particle_radius / nu_phys},
-      {"particle_reynolds_lattice", u.particle_reynolds},
-      {"mach", u.mach},
-      {"tau", u.tau},
-      {"substeps_per_lattice_step", u.substeps},
-      {"shear_rate_lattice", u.shear_rate_lat},
+      {"particle_reynolds_lattice", units.particle_reynolds},
+      {"mach", units.mach},
+      {"tau", units.tau},
+      {"substeps_per_lattice_step", units.substeps},
+      {"shear_rate_lattice", units.shear_rate_lat},
       {"radius_dx", r_lat_},
       {"aggregate_radius_m", aggregate_radius_},
       {"aggregate_reynolds_lattice", speedup_ * phys_.shear_rate * aggregate_radius_ * aggregate_radius_ / nu_phys},

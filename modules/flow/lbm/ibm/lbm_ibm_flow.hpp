@@ -3,25 +3,23 @@
 // two-way coupled to the particles by the momentum-exchange immersed boundary of Niu et al. (2006)
 // with the 3-point regularized delta of Roma et al. (1999).
 //
-// Order within one lattice step (every `substeps`-th DEM step, in begin_step):
-//   1. interpolate rho and the momentum j to every marker (populations of the current lattice),
-//   2. marker forces F_M = 2 A_M (rho_M u_M - j_M)    (the momentum exchange of a full-way bounce-back,
-//      docs/ibm.md "Marker force"), optionally corrected by further direct-forcing passes,
-//   3. spread F_M into the solver's force_field() (cleared first),
-//   4. collide-and-stream (LbmFlow::begin_step advances the lattice with that force),
-//   5. the particle update is the integrator's: the reactions F = -sum F_M, T = -sum (x_M - x_c) x F_M
-//      are held for the DEM sub-steps and enter the linear force form in add_forces (pure).
-// The reaction is linear in the particle's own velocity (u_M = v + omega x r_M), so it enters the
-// accumulator as beta v + gamma (beta = -2 sum A_M rho_M, exactly implicit), and the inner-fluid
-// inertia as alpha. Momentum given to the particle through beta between lattice steps (recorded in
-// end_step) is handed to the fluid at the next lattice step, so that fluid + particles conserve
-// momentum.
+// Every `substeps`-th DEM step, begin_step couples (couple(), its named steps in order below) and
+// then advances the lattice with the force spread into it (LbmFlow::begin_step). The reactions on
+// the particles are held over the DEM sub-steps up to the next lattice step and enter the linear
+// force form in add_forces (pure): F = beta v + gamma, beta = -2 sum A_M rho_M exactly implicit, the
+// inner-fluid inertia as alpha. Momentum the particles receive through beta between lattice steps
+// (recorded in end_step) is handed to the fluid at the next lattice step, so that fluid + particles
+// conserve momentum.
+//
+// Files: stencil.hpp (the Roma stencil: interpolation, spreading), markers.hpp (marker shells),
+// validation_cases.hpp (reference values of the validation cases), perturbation_output.hpp.
 
 #include "aggflow/components.hpp"
 #include "modules/flow/lbm/ibm/markers.hpp"
-#include "modules/flow/lbm/ibm/roma_kernel.hpp"
+#include "modules/flow/lbm/ibm/stencil.hpp"
 #include "modules/flow/lbm/lbm_flow.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -72,24 +70,48 @@ class LbmIbmFlow final : public FlowModel {
   /// Mean fluid velocity over every node (SI, with the half-force correction).
   Eigen::Vector3d mean_fluid_velocity() const;
   double lattice_speedup() const { return speedup_; }
+  /// The `validation` block of summary.json for ibm_validation (validation_cases.cpp); null for none.
   nlohmann::json validation_result() const;
 
  private:
+  /// A marker: a point of a particle's shell, with what the coupling computes for it (lattice units).
   struct Marker {
     int particle = 0;
-    double area = 0;
-    Eigen::Vector3d offset;  ///< lattice units
-    Stencil1D sx, sy, sz;
-    double rho = 1;
-    Eigen::Vector3d j, u, force;  ///< interpolated momentum, marker velocity, marker force (lattice)
+    double area = 0;                                     ///< A_M
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();    ///< r_M, from the particle's centre
+    double rho = 1;                                      ///< interpolated density
+    Eigen::Vector3d j = Eigen::Vector3d::Zero();         ///< interpolated bare momentum (+ half the uniform force)
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< u_M = v + omega x r_M of the forecast motion
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();     ///< F_M on the fluid
   };
+  /// What one lattice step's coupling computes per particle: lattice units unless marked SI.
+  struct ParticleCoupling {
+    Eigen::Vector3d force_at_rest = Eigen::Vector3d::Zero();   ///< reaction at v = omega = 0: sum 2 A_M j_M
+    Eigen::Vector3d torque_at_rest = Eigen::Vector3d::Zero();  ///< sum r_M x 2 A_M j_M
+    double beta_lat = 0, beta_rot_lat = 0;  ///< d(reaction)/dv, d(torque)/domega: -2 sum A_M rho_M (x 2/3 r_M^2)
+    double beta = 0, beta_rot = 0;          ///< the same, SI
+    double area = 0, area_r2 = 0;           ///< sum A_M, sum A_M r_M^2
+    Eigen::Vector3d v = Eigen::Vector3d::Zero(), omega = Eigen::Vector3d::Zero();  ///< SI: forecast mean motion
+    Eigen::Vector3d v_lat = Eigen::Vector3d::Zero(), omega_lat = Eigen::Vector3d::Zero();
+  };
+
+  // couple(): one lattice step's coupling, these steps in this order (docs/ibm.md, "One lattice step")
   void couple(const ParticleState& s);
-  bool pert_index_wanted() const { return field_interval_ > 0 && p_.boolean("perturbation_output"); }
+  void place_markers(const ParticleState& s);
   void gather_node_moments();
-  void interpolate_moments(Marker& m) const;
-  Eigen::Vector3d interpolate_field(const Marker& m, const double* F) const;
-  void spread(const Marker& m, const Eigen::Vector3d& f, double* F) const;
-  void write_perturbation();
+  void interpolate();
+  void clear_force_field(double* field);
+  void linear_reaction();
+  void forecast_motion(const ParticleState& s);
+  void marker_forces();
+  void spread_forces(double* field) const;
+  void extra_forcing_passes(double* field);
+  void sample_marker_slip(const double* field);
+  void reactions(const ParticleState& s);
+  void hand_back_owed_momentum(const ParticleState& s, double* field);
+
+  int threads() const { return std::max(1, model_scene_.threads); }
+  bool pert_index_wanted() const { return field_interval_ > 0 && p_.boolean("perturbation_output"); }
 
   Params p_;
   Physics phys_;      ///< the physical constants
@@ -101,19 +123,13 @@ class LbmIbmFlow final : public FlowModel {
   std::filesystem::path out_dir_;
   std::vector<MarkerShell> shells_;
   std::vector<Marker> markers_;
-  // Moments (rho, bare momentum j) of the nodes under the markers' stencils, computed once per
-  // lattice step: neighbouring markers share most of their 27 nodes (about 15 stencils per node at
-  // the default spacing), and recomputing a node's moments from its 19 populations for each was
-  // a quarter of a coupled run (docs/benchmarks-ibm.md, profile).
-  std::vector<std::uint32_t> node_slot_;     ///< per cell: index into node_moments_ (valid if stamped)
-  std::vector<std::uint32_t> node_stamp_;    ///< per cell: the lattice step the slot belongs to
-  std::vector<std::size_t> node_cells_;      ///< the cells gathered this step
-  std::vector<std::size_t> prev_cells_;      ///< last step's: the only cells of the force field not 0
-  bool field_cleared_ = false;               ///< the force field has been zeroed in full once
-  std::vector<std::array<double, 4>> node_moments_;  ///< rho, jx, jy, jz of node_cells_
-  std::uint32_t node_epoch_ = 0;
+  std::vector<MarkerStencil> stencils_;  ///< of markers_, this lattice step
+  StencilDomain domain_;
+  NodeMoments node_moments_;
+  bool field_cleared_ = false;  ///< the force field has been zeroed in full once
+  std::vector<ParticleCoupling> coupling_;
   std::vector<HeldForce> held_;
-  std::vector<Eigen::Vector3d> owed_p_, owed_l_;
+  std::vector<Eigen::Vector3d> owed_momentum_, owed_angular_momentum_;  ///< SI, per particle
   bool have_held_ = false, fixed_ = false, correct_ = true;
   double speedup_ = 1, aggregate_radius_ = 0, r_lat_ = 0, inner_mass_ = 0, inner_inertia_ = 0;
   double retraction_ = 0;        ///< marker shell retraction used, dx
@@ -122,7 +138,7 @@ class LbmIbmFlow final : public FlowModel {
   long long field_interval_ = 0, lattice_steps_ = 0;
   std::string validation_, correction_ = "total";
   // last state seen (validation, summary)
-  std::vector<Eigen::Vector3d> last_x_, last_v_, last_w_;
+  std::vector<Eigen::Vector3d> last_x_, last_v_, last_omega_;
   // timing
   double t_lattice_ = 0, t_ibm_ = 0, t_dem_ = 0;
   long long dem_intervals_ = 0;
@@ -130,20 +146,5 @@ class LbmIbmFlow final : public FlowModel {
   bool have_exit_ = false;
   double max_marker_slip_ = 0;
 };
-
-/// The diffuse interface's hydrodynamic-radius offset R_h - R (in dx) of a sphere without marker
-/// retraction, against the relaxation time: measured with the sphere-drag validation (chi = 0.5,
-/// R = 2..8 dx, marker spacing 0.8 dx, one forcing pass; the same offset to +-0.01 dx at every R)
-/// at tau = 0.65, 0.8, 1, 1.5 and interpolated linearly (held constant outside). The default
-/// retraction is this offset at the run's tau (0.36 dx at tau = 1; docs/ibm.md, "Retraction and tau").
-double hydrodynamic_offset_dx(double tau);
-
-/// Sangani & Acrivos (1982) drag factor of a simple cubic array, K(chi) with chi = 2R/L, from the
-/// series K^-1 = 1 - 1.7601 phi^1/3 + phi - 1.5593 phi^2 + 3.9799 phi^8/3 - 3.0734 phi^10/3.
-double sangani_acrivos_K(double chi);
-/// The tabulated values of physics.md §7 where chi is 0.125, 0.25 or 0.5, else the series.
-double sangani_acrivos_reference(double chi);
-/// Hydrodynamic radius: R_h with F = 6 pi mu R_h U K(2 R_h / L) (bisection), SI in, SI out.
-double hydrodynamic_radius(double F, double mu, double U, double L, double R_guess);
 
 }  // namespace aggflow::lbm::ibm
