@@ -2,16 +2,12 @@
 // Fluid field output (docs/lbm.md, "Output"): velocity (m/s) and density (kg/m^3) on the lattice
 // nodes or a sub-region, one HDF5 group per frame, `/fields/step_NNNNNNNNN/{velocity,density}`
 // (shape nz ny nx [3], attribute time_s), and an XDMF 2 index with a temporal collection that
-// ParaView opens (`<name>.xdmf`, rewritten after every frame so that it is always complete).
+// ParaView opens (`<name>.xdmf`); the file handling is FieldFile's (field_file.hpp).
 
-#include "aggflow/hdf5.hpp"
-#include "modules/flow/lbm/frame_index.hpp"
-#include "modules/flow/lbm/solver.hpp"
-#include "modules/flow/lbm/units.hpp"
+#include "modules/flow/lbm/field_file.hpp"
 
 #include <filesystem>
 #include <string>
-#include <vector>
 
 namespace aggflow::lbm {
 
@@ -21,20 +17,14 @@ class FieldWriter {
   FieldWriter(const std::filesystem::path& dir, const std::string& name, const Region& region, const Grid& grid,
               const UnitMap& units, const FrameIndex* resume = nullptr);
   void write(const LatticeSolver& s, long long step, double time_s);
-  std::size_t frames() const { return index_.frames.size(); }
-  const FrameIndex& index() const { return index_; }
-  std::filesystem::path h5_path() const { return dir_ / (name_ + ".h5"); }
-  std::filesystem::path xdmf_path() const { return dir_ / (name_ + ".xdmf"); }
+  std::size_t frames() const { return file_.frames(); }
+  const FrameIndex& index() const { return file_.frame_index(); }
+  std::filesystem::path h5_path() const { return file_.h5_path(); }
+  std::filesystem::path xdmf_path() const { return file_.xdmf_path(); }
 
  private:
-  void write_xdmf() const;
-  std::filesystem::path dir_;
-  std::string name_;
-  Region region_;
-  Grid grid_;
   UnitMap units_;
-  h5::File file_;
-  FrameIndex index_;
+  FieldFile file_;
 };
 
 }  // namespace aggflow::lbm

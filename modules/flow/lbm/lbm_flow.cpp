@@ -11,6 +11,26 @@
 
 namespace aggflow::lbm {
 
+namespace {
+/// The `field_region` (lo, hi node indices; empty: the whole grid), checked against the grid.
+Region field_region(const Params& p, const Grid& grid) {
+  Region r;
+  r.hi = {grid.nx, grid.ny, grid.nz};
+  const auto& fr = p.real_list("field_region");
+  if (fr.size() != 6) return r;
+  for (int a = 0; a < 3; ++a) {
+    r.lo[a] = static_cast<int>(fr[a]);
+    r.hi[a] = static_cast<int>(fr[3 + a]);
+  }
+  const int n[3] = {grid.nx, grid.ny, grid.nz};
+  for (int a = 0; a < 3; ++a)
+    if (r.lo[a] < 0 || r.hi[a] > n[a] || r.lo[a] >= r.hi[a])
+      throw ConfigError(p.item("field_region")->mark.str(),
+                        fmt::format("flow.field_region must lie inside the {} x {} x {} grid with lo < hi", n[0], n[1], n[2]));
+  return r;
+}
+}  // namespace
+
 void LbmFlow::declare(ParamDecl& d) {
   d.integer("nx", 0, "lattice nodes along x (0: domain_rp.x * resolution)").non_negative();
   d.integer("ny", 0, "lattice nodes along y (0: from domain_rp)").non_negative();
@@ -160,23 +180,6 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
     throw ConfigError("flow", "lbm: the taylor_green validation needs nx = ny");
   if (field_interval_ > 0) field_region_ = field_region(p_, grid);
   if (log_) log_->info("lbm: {:.1f} MiB of populations", solver_->bytes() / 1048576.0);
-}
-
-Region field_region(const Params& p, const Grid& grid) {
-  Region r;
-  r.hi = {grid.nx, grid.ny, grid.nz};
-  const auto& fr = p.real_list("field_region");
-  if (fr.size() != 6) return r;
-  for (int a = 0; a < 3; ++a) {
-    r.lo[a] = static_cast<int>(fr[a]);
-    r.hi[a] = static_cast<int>(fr[3 + a]);
-  }
-  const int n[3] = {grid.nx, grid.ny, grid.nz};
-  for (int a = 0; a < 3; ++a)
-    if (r.lo[a] < 0 || r.hi[a] > n[a] || r.lo[a] >= r.hi[a])
-      throw ConfigError(p.item("field_region")->mark.str(),
-                        fmt::format("flow.field_region must lie inside the {} x {} x {} grid with lo < hi", n[0], n[1], n[2]));
-  return r;
 }
 
 void LbmFlow::open_files(bool resume) {

@@ -5,7 +5,7 @@
 // momentum drift, writes fluid fields, and reports units, performance and (for the validation cases)
 // the `validation` block in summary().
 //
-// Coupling API for the immersed boundary (a later issue), all in lattice units:
+// Coupling API for the immersed boundary (lbm_ibm, docs/ibm.md), all in lattice units:
 //   solver()        the LatticeSolver: population(i, cell), node(cell, rho, u), force_field() (the
 //                   per-cell body force added in the next collision; the IBM spreads into it and
 //                   clears it itself), grid(), cell index (z * ny + y) * nx + x;
@@ -23,10 +23,6 @@
 #include <string>
 
 namespace aggflow::lbm {
-
-/// The `field_region` of an lbm or lbm_ibm block (lo, hi node indices; empty: the whole grid),
-/// checked against the grid.
-Region field_region(const Params& p, const Grid& grid);
 
 class LbmFlow final : public FlowModel {
  public:
@@ -58,6 +54,9 @@ class LbmFlow final : public FlowModel {
   Eigen::Vector3d node_position(int x, int y, int z) const;
   bool lattice_step_due() const { return calls_ % units_.substeps == 0; }
   double lattice_time() const { return static_cast<double>(solver_->steps()) * units_.dt; }
+  /// The nodes the field output covers (`field_region` checked against the grid, or all nodes;
+  /// set in setup when field_interval > 0).
+  const Region& output_region() const { return field_region_; }
   nlohmann::json validation_result() const;
 
  private:

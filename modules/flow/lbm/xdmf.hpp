@@ -1,7 +1,7 @@
 #pragma once
 // XDMF 2 index of fields stored in HDF5: a temporal collection of uniform 3-D co-rectilinear grids
-// that ParaView opens (docs/lbm.md, "Field output"). Shared by the fluid-field and the
-// velocity-perturbation writers; rewritten atomically (temp file + rename) after every frame.
+// that ParaView opens (docs/lbm.md, "Output"). Written by FieldFile (field_file.hpp) after every
+// frame, atomically (temp file + rename).
 
 #include <filesystem>
 #include <string>

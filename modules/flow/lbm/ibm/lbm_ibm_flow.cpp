@@ -527,9 +527,8 @@ std::vector<std::string> LbmIbmFlow::files() const {
 void LbmIbmFlow::open_files(bool resume) {
   lbm_->open_files(resume);
   if (!pert_index_wanted()) return;
-  const Grid& g = lbm_->solver().grid();
-  const Region r = field_region(p_, g);
-  pert_ = std::make_unique<PerturbationWriter>(out_dir_, p_.str("field_file") + "-perturbation", r, g, lbm_->units(),
+  pert_ = std::make_unique<PerturbationWriter>(out_dir_, p_.str("field_file") + "-perturbation", lbm_->output_region(),
+                                               lbm_->solver().grid(), lbm_->units(),
                                                phys_.shear_rate, 2.0 * phys_.shear_rate * phys_.particle_radius,
                                                resume ? &saved_perturbation_ : nullptr);
   if (!resume) pert_->write(lbm_->solver(), 0, 0.0);

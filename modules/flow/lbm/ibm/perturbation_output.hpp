@@ -3,16 +3,12 @@
 // v - gamma-dot z e_x on the lattice nodes (or the lbm `field_region`), one HDF5 group per frame,
 // `/fields/step_NNNNNNNNN/{perturbation,velocity_perturbation}` (shape nz ny nx [3]), with the file
 // attribute `iso_value_m_s` = 2 gamma-dot Rp, and an XDMF 2 index `<name>-perturbation.xdmf` that
-// ParaView opens (Contour filter at iso_value_m_s).
+// ParaView opens (Contour filter at iso_value_m_s); the file handling is FieldFile's.
 
-#include "aggflow/hdf5.hpp"
-#include "modules/flow/lbm/frame_index.hpp"
-#include "modules/flow/lbm/solver.hpp"
-#include "modules/flow/lbm/units.hpp"
+#include "modules/flow/lbm/field_file.hpp"
 
 #include <filesystem>
 #include <string>
-#include <vector>
 
 namespace aggflow::lbm::ibm {
 
@@ -22,21 +18,16 @@ class PerturbationWriter {
   PerturbationWriter(const std::filesystem::path& dir, const std::string& name, const Region& region, const Grid& grid,
                      const UnitMap& units, double shear_rate, double iso_value, const FrameIndex* resume = nullptr);
   void write(const LatticeSolver& s, long long step, double time_s);
-  std::size_t frames() const { return index_.frames.size(); }
-  const FrameIndex& index() const { return index_; }
-  std::filesystem::path h5_path() const { return dir_ / (name_ + ".h5"); }
-  std::filesystem::path xdmf_path() const { return dir_ / (name_ + ".xdmf"); }
+  std::size_t frames() const { return file_.frames(); }
+  const FrameIndex& index() const { return file_.frame_index(); }
+  std::filesystem::path h5_path() const { return file_.h5_path(); }
+  std::filesystem::path xdmf_path() const { return file_.xdmf_path(); }
 
  private:
-  void write_xdmf() const;
-  std::filesystem::path dir_;
-  std::string name_;
-  Region region_;
   Grid grid_;
   UnitMap units_;
-  double shear_rate_, iso_;
-  h5::File file_;
-  FrameIndex index_;
+  double shear_rate_;
+  FieldFile file_;
 };
 
 }  // namespace aggflow::lbm::ibm
