@@ -22,7 +22,7 @@ endif()
 # Plugins for the loader tests, built as the example plugin is (MODULE libraries on the kernel).
 include(${CMAKE_SOURCE_DIR}/cmake/aggflow_plugin.cmake)
 set(AGGFLOW_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(p good wrong_abi wrong_build duplicate no_descriptor no_register)
+foreach(p good wrong_abi wrong_build duplicate no_descriptor no_register lbm_collision)
   add_library(test_${p}_plugin MODULE plugins/${p}_plugin.cpp)
   target_link_libraries(test_${p}_plugin PRIVATE aggflow)
   target_include_directories(test_${p}_plugin PRIVATE ${CMAKE_SOURCE_DIR})

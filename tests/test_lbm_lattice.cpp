@@ -1,4 +1,5 @@
 // Lattice solver: conservation, force moment, Couette, Poiseuille (docs/lbm.md, "Validation").
+#include "modules/flow/lbm/lattice_registry.hpp"
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/validation.hpp"
 
@@ -10,13 +11,13 @@
 using namespace aggflow::lbm;
 
 namespace {
-SolverSpec spec(int nx, int ny, int nz, const std::string& op, double tau, Boundary b = Boundary::Periodic) {
+SolverSpec spec(int nx, int ny, int nz, const std::string& op, double tau, const std::string& boundary = "periodic") {
   SolverSpec s;
   s.grid = {nx, ny, nz};
   s.collision = op;
   s.relax.omega = 1.0 / tau;
   s.relax.omega_minus = trt_omega_minus(s.relax.omega, 3.0 / 16.0);
-  s.boundary.kind = b;
+  s.boundary.kind = boundary;
   s.threads = 1;
   return s;
 }
@@ -77,7 +78,7 @@ TEST_CASE("lbm: Couette between moving walls is linear to round-off (half-way bo
   const double U = 1e-3;
   for (auto op : collision_names()) {
     for (double tau : {0.6, 1.0, 1.7}) {
-      auto sp = spec(4, 3, 16, op, tau, Boundary::Walls);
+      auto sp = spec(4, 3, 16, op, tau, "walls");
       sp.boundary.wall_bottom = {-U, 0, 0};
       sp.boundary.wall_top = {U, 0, 0};
       auto s = make_solver(sp);
@@ -95,7 +96,7 @@ TEST_CASE("lbm: Poiseuille profile from a body force", "[lbm]") {
   const int nz = 16;
   const double tau = 0.8, nu = (tau - 0.5) / 3.0, umax = 1e-3, g = 8 * nu * umax / (nz * nz);
   for (auto op : collision_names()) {
-    auto s = make_solver(spec(3, 3, nz, op, tau, Boundary::Walls));
+    auto s = make_solver(spec(3, 3, nz, op, tau, "walls"));
     s->set_uniform_force({g, 0, 0});
     s->initialize([&](int, int, int z) {
       NodeState n;
@@ -116,7 +117,7 @@ TEST_CASE("lbm: stress boundary gives the simple shear with its zero plane at th
   const int nz = 12;
   const double tau = 0.9, nu = (tau - 0.5) / 3.0, gdot = 1e-4;
   for (auto op : collision_names()) {
-    auto sp = spec(3, 3, nz, op, tau, Boundary::Stress);
+    auto sp = spec(3, 3, nz, op, tau, "stress");
     auto s = make_solver(sp);
     s->set_layer_force(stress_layer_force(nz, nu * gdot));
     s->initialize([](int, int, int) { return NodeState{}; });

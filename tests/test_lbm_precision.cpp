@@ -16,7 +16,7 @@ std::vector<double> couette_profile(Precision prec, double U, int steps) {
   sp.collision = "eggels_somers";
   sp.precision = prec;
   sp.relax.omega = 1.0 / 0.8;
-  sp.boundary.kind = Boundary::Walls;
+  sp.boundary.kind = "walls";
   sp.boundary.wall_bottom = {-U, 0, 0};
   sp.boundary.wall_top = {U, 0, 0};
   sp.threads = 1;

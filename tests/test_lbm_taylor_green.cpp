@@ -1,4 +1,5 @@
 // Taylor–Green vortex: decay rate 2 nu k^2 within 1 % at 32^2, second-order convergence (physics.md §7).
+#include "modules/flow/lbm/lattice_registry.hpp"
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/validation.hpp"
 

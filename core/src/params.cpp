@@ -65,9 +65,9 @@ std::string SourceMark::str() const {
 }
 
 std::string ParamSpec::range_text() const {
-  if (!choices.empty()) {
+  if (const auto c = allowed_choices(); !c.empty()) {
     std::string s = "one of ";
-    for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
+    for (std::size_t i = 0; i < c.size(); ++i) s += (i ? ", " : "") + c[i];
     return s;
   }
   if (!min && !max) return "";
@@ -209,10 +209,11 @@ std::string check_range(const ParamSpec& spec, const ParamValue& v) {
       if (auto m = check_num(x); !m.empty()) return m;
     return "";
   }
-  if (auto s = std::get_if<std::string>(&v); s && !spec.choices.empty()) {
-    if (std::find(spec.choices.begin(), spec.choices.end(), *s) != spec.choices.end()) return "";
+  if (auto s = std::get_if<std::string>(&v)) {
+    const auto choices = spec.allowed_choices();
+    if (choices.empty() || std::find(choices.begin(), choices.end(), *s) != choices.end()) return "";
     std::string m = fmt::format("'{}' = '{}' is not allowed; allowed: {}", spec.name, *s, spec.range_text());
-    if (auto g = did_you_mean(*s, spec.choices); !g.empty()) m += fmt::format(" (did you mean '{}'?)", g);
+    if (auto g = did_you_mean(*s, choices); !g.empty()) m += fmt::format(" (did you mean '{}'?)", g);
     return m;
   }
   return "";

@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
         sp.precision = parse_precision(p);
         sp.relax.omega = 1.0 / 0.8;
         sp.relax.omega_minus = trt_omega_minus(sp.relax.omega, 0.1875);
-        sp.boundary.kind = Boundary::Walls;
+        sp.boundary.kind = "walls";
         sp.boundary.wall_top = {1e-3, 0, 0};
         sp.boundary.wall_bottom = {-1e-3, 0, 0};
         sp.threads = th;

@@ -36,12 +36,12 @@ bool stable(const std::string& op, Precision prec, const std::string& flow, doub
   const int n = 16;
   if (flow == "couette") {
     spec.grid = {n, 4, 2 * n};
-    spec.boundary.kind = Boundary::Walls;
+    spec.boundary.kind = "walls";
     spec.boundary.wall_bottom = {-u, 0, 0};
     spec.boundary.wall_top = {u, 0, 0};
   } else {
     spec.grid = {n, n, n};
-    spec.boundary.kind = Boundary::Periodic;
+    spec.boundary.kind = "periodic";
   }
   auto s = make_solver(spec);
   const double k = 2.0 * std::numbers::pi / n;

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -50,6 +51,10 @@ struct ParamSpec {
   std::optional<double> min, max;
   bool min_exclusive = false, max_exclusive = false;
   std::vector<std::string> choices;  ///< allowed values of a String parameter
+  /// Or the allowed values as they are when asked: the names of a table that plugins extend (the
+  /// lattice-Boltzmann collision operators).
+  std::function<std::vector<std::string>()> choices_now;
+  std::vector<std::string> allowed_choices() const { return choices_now ? choices_now() : choices; }
   ParamRole role = ParamRole::None;
 
   std::string range_text() const;  ///< "(0, inf)", "[1, 10]", "one of a, b", or ""
@@ -67,6 +72,7 @@ class ParamDecl {
     Entry& positive() { return min(0.0, true); }
     Entry& non_negative() { return min(0.0, false); }
     Entry& choices(std::vector<std::string> c) { s_.choices = std::move(c); return *this; }
+    Entry& choices_from(std::function<std::vector<std::string>()> f) { s_.choices_now = std::move(f); return *this; }
     Entry& role(ParamRole r) { s_.role = r; return *this; }
    private:
     ParamSpec& s_;

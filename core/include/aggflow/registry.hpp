@@ -95,6 +95,8 @@ class Registry : public RegistryBase {
     current_origin_ = std::move(origin);
     current_library_ = std::move(library);
   }
+  const std::string& current_origin() const { return current_origin_; }
+  const std::shared_ptr<void>& current_library() const { return current_library_; }
 
  private:
   const char* iface_;
@@ -142,6 +144,10 @@ struct Registries {
   void set_current_origin(const std::string& origin, std::shared_ptr<void> library) {
     for_each([&](auto& r) { r.set_current_origin(origin, library); });
   }
+  /// The origin (and library) entries registered now are stamped with, for tables that modules keep
+  /// outside these registries (the lattice-Boltzmann collision operators and boundaries).
+  const std::string& current_origin() const { return flows.current_origin(); }
+  const std::shared_ptr<void>& current_library() const { return flows.current_library(); }
 };
 
 /// Build the component a config block selects; a name that is not registered lists the valid ones,

@@ -1,7 +1,8 @@
 #pragma once
-// Collision operators (docs/lbm.md, "Collision operators"). Each operates in place on the 19
-// deviations g_i = f_i - w_i (rho0 = 1) of one cell, with the force density F of that cell (lattice
-// units: momentum added per cell per step). All three share the same treatment of the force:
+// The built-in collision operators (docs/lbm.md, "Collision operators"), registered in the collision
+// table by lattice_registry.cpp (a plugin adds its own with add_collision, solver_kernel.hpp). Each
+// operates in place on the 19 deviations g_i = f_i - w_i (rho0 = 1) of one cell, with the force
+// density F of that cell (lattice units: momentum added per cell per step). All three share the same treatment of the force:
 // the velocity is u = (j + F/2)/rho with j = sum_i g_i c_i, the post-collision momentum is rho u + F/2
 // (half of the force before collision, half after: Eggels & Somers 1995, and equivalently Guo et al.
 // 2002 for BGK/TRT), and the momentum flux receives the second-order correction (1 - omega/2)(uF + Fu).
@@ -15,9 +16,6 @@
 //                  rebuild the populations from these 10 moments.
 
 #include "modules/flow/lbm/d3q19.hpp"
-
-#include <string>
-#include <vector>
 
 namespace aggflow::lbm {
 
@@ -149,8 +147,5 @@ struct EggelsSomers {
     }
   }
 };
-
-/// Names accepted by the `collision` parameter.
-inline std::vector<std::string> collision_names() { return {"eggels_somers", "bgk", "trt"}; }
 
 }  // namespace aggflow::lbm

@@ -1,6 +1,7 @@
 #include "modules/flow/lbm/lbm_flow.hpp"
 
 #include "aggflow/error.hpp"
+#include "modules/flow/lbm/lattice_registry.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -41,14 +42,16 @@ void LbmFlow::declare(ParamDecl& d) {
   d.real_optional("tau", "1", "relaxation time; sets the lattice step dt = (tau - 1/2) dx^2 / (3 nu), rounded to a "
                               "whole number of DEM steps (exclusive with dt_s; neither: one DEM step)").positive();
   d.real_optional("dt_s", "s", "lattice time step, rounded to a whole number of DEM steps (exclusive with tau)").positive();
-  d.string("collision", "eggels_somers", "collision operator").choices(collision_names());
+  d.string("collision", "eggels_somers", "collision operator (a plugin may register another: docs/lbm.md)")
+      .choices_from([] { return collision_operators().names(); });
   d.real("trt_magic", 3.0 / 16.0, "1", "TRT magic parameter Lambda (3/16: half-way walls exact for Poiseuille)").positive();
   d.string("precision", "double", "population storage: double, single (deviation from the rest weights), "
                                   "single_naive (f itself, only to show why not)")
       .choices({"double", "single", "single_naive"});
   d.string("boundary", "walls", "z boundaries: walls (moving walls at +-U = +-gamma-dot H/2), stress (shear stress "
-                                "imposed as a force in the boundary layers, free-slip planes), periodic")
-      .choices(boundary_names());
+                                "imposed as a force in the boundary layers, free-slip planes), periodic (a plugin may "
+                                "register another)")
+      .choices_from([] { return lattice_boundaries().names(); });
   d.vector3("body_force_N_m3", Eigen::Vector3d::Zero(), "N/m^3", "uniform body-force density (e.g. Poiseuille)");
   d.string("initial", "shear", "initial fluid state: shear (the undisturbed flow), rest, taylor_green")
       .choices({"shear", "rest", "taylor_green"});
@@ -70,7 +73,7 @@ LbmFlow::LbmFlow(const Params& p, const Scene& scene) : p_(p), phys_(scene.physi
   if (p_.given("tau") && p_.given("dt_s"))
     throw ConfigError(p_.item("dt_s")->mark.str(), "flow.tau and flow.dt_s are exclusive: give one of them");
   validation_ = p_.str("validation");
-  boundary_ = parse_boundary(p_.str("boundary"));
+  boundary_ = lattice_boundaries().get(p_.str("boundary")).boundary;
   if (p_.has("field_region") && !p_.real_list("field_region").empty() && p_.real_list("field_region").size() != 6)
     throw ConfigError(p_.item("field_region")->mark.str(), "flow.field_region needs 6 node indices [x0,y0,z0,x1,y1,z1]");
 }
@@ -116,12 +119,11 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
   // largest expected velocity
   const double U = 0.5 * phys_.shear_rate * grid.nz * dx;  // walls at +-U
   wall_u_lat_ = units_.velocity_to_lattice(U);
-  double umax = boundary_ == Boundary::Periodic ? 0.0 : std::abs(wall_u_lat_);
+  const ShearDrive drive{grid.nz, wall_u_lat_, units_.nu_lat * units_.shear_rate_lat};
   Eigen::Vector3d bf = p_.vec3("body_force_N_m3");
   std::array<double, 3> f_lat{units_.force_density_to_lattice(bf.x()), units_.force_density_to_lattice(bf.y()),
                               units_.force_density_to_lattice(bf.z())};
-  if (boundary_ == Boundary::Walls && f_lat[0] != 0.0)  // Poiseuille centre velocity
-    umax = std::max(umax, std::abs(f_lat[0]) * grid.nz * grid.nz / (8.0 * units_.nu_lat));
+  double umax = boundary_->max_velocity(drive, f_lat[0], units_.nu_lat);
   if (p_.str("initial") == "taylor_green") umax = std::max(umax, p_.real("tg_amplitude"));
   units_.u_max_lat = umax;
   units_.mach = umax / std::sqrt(kCs2);
@@ -148,22 +150,18 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
   spec.precision = parse_precision(p_.str("precision"));
   spec.relax.omega = 1.0 / units_.tau;
   spec.relax.omega_minus = trt_omega_minus(spec.relax.omega, p_.real("trt_magic"));
-  spec.boundary.kind = boundary_;
-  if (boundary_ == Boundary::Walls) {
-    spec.boundary.wall_bottom = {-wall_u_lat_, 0, 0};
-    spec.boundary.wall_top = {wall_u_lat_, 0, 0};
-  }
+  spec.boundary.kind = p_.str("boundary");
   spec.threads = p_.integer("threads") > 0 ? static_cast<int>(p_.integer("threads")) : scene.threads;
   solver_ = make_solver(spec);
   solver_->set_uniform_force(f_lat);
-  if (boundary_ == Boundary::Stress) solver_->set_layer_force(stress_layer_force(grid.nz, units_.nu_lat * units_.shear_rate_lat));
+  boundary_->drive(*solver_, drive);
   // initial state
   const std::string init = p_.str("initial");
   const double gl = units_.shear_rate_lat;
   const double tgu = p_.real("tg_amplitude");
   solver_->initialize([&](int x, int y, int z) {
     NodeState n;
-    if (init == "shear" && boundary_ != Boundary::Periodic) {
+    if (init == "shear" && boundary_->drives_shear()) {
       n.u = {gl * z_centre(z, grid.nz), 0, 0};
       n.grad[2] = gl;
     } else if (init == "taylor_green") {
@@ -256,7 +254,7 @@ void LbmFlow::check() {
   // Momentum is conserved only in a periodic box without forcing: there its drift is recorded
   // relative to mass x the largest expected velocity.
   const auto& F = solver_->uniform_force();
-  if (boundary_ == Boundary::Periodic && F[0] == 0 && F[1] == 0 && F[2] == 0 && !solver_->has_force_field()) {
+  if (boundary_->periodic_z() && F[0] == 0 && F[1] == 0 && F[2] == 0 && !solver_->has_force_field()) {
     double dp = 0;
     for (int a = 0; a < 3; ++a) dp = std::max(dp, std::abs(last_.momentum[a] - initial_.momentum[a]));
     max_momentum_drift_ = std::max(max_momentum_drift_, dp / (initial_.mass * std::max(units_.u_max_lat, 1e-300)));
@@ -285,7 +283,7 @@ nlohmann::json LbmFlow::validation_result() const {
   const bool single = p_.str("precision") != "double";
   if (validation_ == "couette") {
     // stress boundary: the two forced layers lag by O(gamma-dot dx); the interior is compared
-    const int skip = boundary_ == Boundary::Stress ? 1 : 0;
+    const int skip = boundary_->forced_layers();
     double e = couette_error(*solver_, wall_u_lat_, skip);
     return validation_block("couette", skip ? "max |u - u_exact| / U_wall, interior layers" : "max |u - u_exact| / U_wall",
                             e, 0.0, e, tol(single ? 1e-5 : 1e-10));
@@ -318,7 +316,7 @@ void LbmFlow::summary(nlohmann::json& j) const {
     b["lattice_steps"] = solver_->steps();
     b["memory_bytes"] = solver_->bytes();
     b["mass_drift_max"] = max_mass_drift_;
-    if (boundary_ == Boundary::Periodic) b["momentum_drift_max"] = max_momentum_drift_;
+    if (boundary_->periodic_z()) b["momentum_drift_max"] = max_momentum_drift_;
     b["momentum"] = {last_.momentum[0], last_.momentum[1], last_.momentum[2]};
     b["max_u_lattice"] = max_u_lat_;
     b["field_frames"] = writer_ ? writer_->frames() : 0;

@@ -69,7 +69,7 @@ class LbmFlow final : public FlowModel {
   std::unique_ptr<FieldWriter> writer_;
   Region field_region_;
   FrameIndex saved_frames_;  ///< the field file's frames at the checkpoint, until open_files(true)
-  Boundary boundary_ = Boundary::Walls;
+  std::shared_ptr<const LatticeBoundary> boundary_;  ///< of `boundary`
   double wall_u_lat_ = 0;
   long long calls_ = 0;
   long long check_interval_ = 100, field_interval_ = 0;

@@ -1,12 +1,9 @@
 #include "modules/flow/lbm/solver.hpp"
 
 #include "aggflow/error.hpp"
+#include "modules/flow/lbm/lattice_registry.hpp"
 
-#include <omp.h>
-
-#include <cmath>
 #include <cstdlib>
-#include <cstring>
 
 namespace aggflow::lbm {
 
@@ -26,8 +23,14 @@ const char* to_string(Precision p) {
   return "?";
 }
 
-LatticeSolver::LatticeSolver(const SolverSpec& spec) : spec_(spec) {
+LatticeSolver::LatticeSolver(const SolverSpec& spec)
+    : spec_(spec), boundary_(lattice_boundaries().get(spec.boundary.kind).boundary) {
   if (spec.grid.nx < 1 || spec.grid.ny < 1 || spec.grid.nz < 1) throw Error("lbm: grid sizes must be >= 1");
+}
+
+void LatticeSolver::set_wall_velocities(const std::array<double, 3>& bottom, const std::array<double, 3>& top) {
+  spec_.boundary.wall_bottom = bottom;
+  spec_.boundary.wall_top = top;
 }
 
 void LatticeSolver::set_layer_force(std::vector<std::array<double, 3>> f) {
@@ -53,307 +56,24 @@ std::array<double, 3> LatticeSolver::cell_force(std::size_t cell) const {
   return f;
 }
 
-namespace {
+namespace detail {
 
-/// AVX2 + FMA kernels when the CPU has them, unless AGGFLOW_LBM_NO_AVX2 is set.
 bool simd_avx2() {
   static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
                          std::getenv("AGGFLOW_LBM_NO_AVX2") == nullptr;
   return ok;
 }
 
-/// Lattices smaller than this are swept by one thread.
-constexpr std::size_t kParallelMinCells = 32768;
-
-/// AVX-512 kernels when the CPU has them, unless AGGFLOW_LBM_NO_AVX512 (or AGGFLOW_LBM_NO_AVX2) is set.
 bool simd_avx512() {
   static const bool ok = simd_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
                          __builtin_cpu_supports("avx512dq") && std::getenv("AGGFLOW_LBM_NO_AVX512") == nullptr;
   return ok;
 }
 
-template <class S, template <class> class Op>
-class Solver final : public LatticeSolver {
-  using T = typename S::value_type;
-
- public:
-  explicit Solver(const SolverSpec& spec) : LatticeSolver(spec), pop_(spec.grid), op_(spec.relax) {
-    threads_ = spec.threads > 0 ? spec.threads : omp_get_max_threads();
-    parallel_ = threads_ > 1 && spec.grid.cells() >= kParallelMinCells;
-    // first touch by the threads that will use the rows
-    const std::size_t n = spec.grid.cells();
-    T* a = pop_.src();
-    T* b = pop_.dst();
-#pragma omp parallel for num_threads(threads_) if (parallel_) schedule(static)
-    for (long long c = 0; c < static_cast<long long>(n); ++c)
-      #pragma GCC unroll 19
-      for (int i = 0; i < kQ; ++i) {
-        a[i * n + c] = S::store(T(0), i);
-        b[i * n + c] = S::store(T(0), i);
-      }
-  }
-
-  void step() override {
-    if (field_.empty())
-      run<false>();
-    else
-      run<true>();
-    pop_.swap();
-    ++steps_;
-  }
-
-  void save(const StateArchive::Scope& a) const override {
-    const std::size_t n = kQ * spec_.grid.cells() * sizeof(T);
-    const auto* b = reinterpret_cast<const std::uint8_t*>(pop_.src());
-    a.put_bytes("populations", std::vector<std::uint8_t>(b, b + n));
-    a.put_int("steps", steps_);
-    a.put("force_field", field_);
-  }
-
-  void restore(const StateArchive::Scope& a) override {
-    const std::size_t n = kQ * spec_.grid.cells() * sizeof(T);
-    const auto& b = a.bytes("populations", n);
-    const auto& f = a.doubles("force_field");
-    if (!f.empty() && f.size() != 3 * spec_.grid.cells())
-      throw CheckpointError("checkpoint: the lattice force field does not fit this grid");
-    // The step writes every destination population, so the other buffer needs no content; it gets
-    // the same values so that nothing depends on what it held.
-    std::memcpy(pop_.src(), b.data(), n);
-    std::memcpy(pop_.dst(), b.data(), n);
-    steps_ = a.integer("steps");
-    field_ = f;
-  }
-
-  void initialize(const std::function<NodeState(int, int, int)>& state) override {
-    const Grid& g = spec_.grid;
-    const double tau = 1.0 / spec_.relax.omega;
-    for (int z = 0; z < g.nz; ++z)
-      for (int y = 0; y < g.ny; ++y)
-        for (int x = 0; x < g.nx; ++x) {
-          NodeState s = state(x, y, z);
-          std::size_t c = g.index(x, y, z);
-          auto f = cell_force(c);
-          const auto& u = s.u;
-          double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-          double St[3][3];
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) St[a][b] = 0.5 * (s.grad[a * 3 + b] + s.grad[b * 3 + a]);
-          double trS = St[0][0] + St[1][1] + St[2][2];
-          #pragma GCC unroll 19
-          for (int i = 0; i < kQ; ++i) {
-            double ci[3] = {double(kCx[i]), double(kCy[i]), double(kCz[i])};
-            double cu = ci[0] * u[0] + ci[1] * u[1] + ci[2] * u[2];
-            double cF = ci[0] * f[0] + ci[1] * f[1] + ci[2] * f[2];
-            double cSc = 0;
-            for (int a = 0; a < 3; ++a)
-              for (int b = 0; b < 3; ++b) cSc += ci[a] * St[a][b] * ci[b];
-            double geq = kW[i] * ((s.rho - 1.0) + s.rho * (3 * cu + 4.5 * cu * cu - 1.5 * u2) - 1.5 * cF);
-            double gneq = -3.0 * kW[i] * s.rho * tau * (cSc - trS / 3.0);
-            pop_.set_g(i, c, geq + gneq);
-          }
-        }
-  }
-
-  void node(std::size_t c, double& rho, std::array<double, 3>& u) const override {
-    double d = 0, j[3] = {0, 0, 0};
-    #pragma GCC unroll 19
-    for (int i = 0; i < kQ; ++i) {
-      double gi = pop_.g(i, c);
-      d += gi;
-      j[0] += kCx[i] * gi;
-      j[1] += kCy[i] * gi;
-      j[2] += kCz[i] * gi;
-    }
-    rho = 1.0 + d;
-    auto f = cell_force(c);
-    for (int a = 0; a < 3; ++a) u[a] = (j[a] + 0.5 * f[a]) / rho;
-  }
-
-  void fields(const Region& r, std::vector<double>& rho, std::vector<double>& u) const override {
-    const Grid& g = spec_.grid;
-    rho.resize(r.count());
-    u.resize(3 * r.count());
-    const int nx = r.hi[0] - r.lo[0], ny = r.hi[1] - r.lo[1], nzr = r.hi[2] - r.lo[2];
-#pragma omp parallel for collapse(2) num_threads(threads_) if (parallel_) schedule(static)
-    for (int z = 0; z < nzr; ++z)
-      for (int y = 0; y < ny; ++y)
-        for (int x = 0; x < nx; ++x) {
-          std::size_t k = (static_cast<std::size_t>(z) * ny + y) * nx + x;
-          std::array<double, 3> v;
-          node(g.index(x + r.lo[0], y + r.lo[1], z + r.lo[2]), rho[k], v);
-          for (int a = 0; a < 3; ++a) u[3 * k + a] = v[a];
-        }
-  }
-
-  LatticeTotals totals() const override {
-    const std::size_t n = spec_.grid.cells();
-    double m = 0, px = 0, py = 0, pz = 0, mu2 = 0;
-#pragma omp parallel for num_threads(threads_) if (parallel_) schedule(static) reduction(+ : m, px, py, pz) reduction(max : mu2)
-    for (long long c = 0; c < static_cast<long long>(n); ++c) {
-      double rho;
-      std::array<double, 3> u;
-      node(static_cast<std::size_t>(c), rho, u);
-      m += rho;
-      px += rho * u[0];
-      py += rho * u[1];
-      pz += rho * u[2];
-      double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-      if (!(u2 <= mu2)) mu2 = std::isnan(u2) ? INFINITY : u2;
-    }
-    LatticeTotals t;
-    t.mass = m;
-    t.momentum = {px, py, pz};
-    t.max_u2 = mu2;
-    t.finite = std::isfinite(m) && std::isfinite(px) && std::isfinite(py) && std::isfinite(pz) && std::isfinite(mu2);
-    return t;
-  }
-
-  double population(int i, std::size_t c) const override { return pop_.g(i, c) + kW[i]; }
-  void set_population(int i, std::size_t c, double f) override { pop_.set_g(i, c, f - kW[i]); }
-  std::size_t bytes() const override { return pop_.bytes() + field_.size() * sizeof(double); }
-
- private:
-  /// One cell: load, collide, stream. `Wrap`: x neighbours may wrap around (first/last column).
-  template <bool Wrap, bool Field>
-  [[gnu::always_inline]] inline void cell(const T* __restrict src, T* __restrict dst, std::size_t n, std::size_t c, int x, int nx,
-                   const std::ptrdiff_t* off, const int* dx, const T* corr, T fx, T fy, T fz,
-                   const double* __restrict fld) const {
-    T g[kQ];
-    #pragma GCC unroll 19
-    for (int i = 0; i < kQ; ++i) g[i] = S::load(src[i * n + c], i);
-    if constexpr (Field) {
-      fx += static_cast<T>(fld[c]);
-      fy += static_cast<T>(fld[n + c]);
-      fz += static_cast<T>(fld[2 * n + c]);
-    }
-    op_(g, fx, fy, fz);
-    #pragma GCC unroll 19
-    for (int i = 0; i < kQ; ++i) {
-      int xx = x + dx[i];
-      if constexpr (Wrap) xx = xx < 0 ? xx + nx : (xx >= nx ? xx - nx : xx);
-      dst[off[i] + xx] = S::store(g[i] + corr[i], i);
-    }
-  }
-
-  /// The columns 1 .. nx-2 of one row (no x wrap): a SIMD loop over x.
-  template <bool Field>
-  [[gnu::always_inline]] inline void interior_body(const T* __restrict src, T* __restrict dst, std::size_t n,
-                                                   std::size_t row, int nx, const std::ptrdiff_t* off, const int* dx,
-                                                   const T* corr, T fx, T fy, T fz, const double* __restrict fld) const {
-#pragma omp simd
-    for (int x = 1; x < nx - 1; ++x) cell<false, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld);
-  }
-  template <bool Field>
-  void interior(const T* __restrict src, T* __restrict dst, std::size_t n, std::size_t row, int nx,
-                const std::ptrdiff_t* off, const int* dx, const T* corr, T fx, T fy, T fz,
-                const double* __restrict fld) const {
-    interior_body<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-  }
-  /// The same compiled for AVX2 + FMA, chosen at run time when the CPU has them.
-  template <bool Field>
-  __attribute__((target("avx2,fma"))) void interior_avx2(const T* __restrict src, T* __restrict dst, std::size_t n,
-                                                        std::size_t row, int nx, const std::ptrdiff_t* off,
-                                                        const int* dx, const T* corr, T fx, T fy, T fz,
-                                                        const double* __restrict fld) const {
-    interior_body<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-  }
-
-  /// And for AVX-512 (512-bit vectors).
-  template <bool Field>
-  __attribute__((target("avx512f,avx512vl,avx512dq,avx2,fma,prefer-vector-width=512"))) void interior_avx512(
-      const T* __restrict src, T* __restrict dst, std::size_t n, std::size_t row, int nx, const std::ptrdiff_t* off,
-      const int* dx, const T* corr, T fx, T fy, T fz, const double* __restrict fld) const {
-    interior_body<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-  }
-
-  template <bool Field>
-  void run() {
-    const Grid g = spec_.grid;
-    const std::size_t n = g.cells();
-    const T* __restrict src = pop_.src();
-    T* __restrict dst = pop_.dst();
-    const double* fld = field_.empty() ? nullptr : field_.data();
-    const BoundarySpec& bs = spec_.boundary;
-    const int nx = g.nx, ny = g.ny, nz = g.nz;
-#pragma omp parallel for collapse(2) num_threads(threads_) if (parallel_) schedule(static)
-    for (int z = 0; z < nz; ++z)
-      for (int y = 0; y < ny; ++y) {
-        std::ptrdiff_t off[kQ];
-        int dx[kQ];
-        T corr[kQ];
-        const std::size_t row = g.index(0, y, z);
-        #pragma GCC unroll 19
-        for (int i = 0; i < kQ; ++i) {
-          int yy = y + kCy[i];
-          yy = yy < 0 ? yy + ny : (yy >= ny ? yy - ny : yy);
-          int zz = z + kCz[i];
-          corr[i] = T(0);
-          dx[i] = kCx[i];
-          if (zz < 0 || zz >= nz) {
-            if (bs.kind == Boundary::Periodic) {
-              zz = zz < 0 ? zz + nz : zz - nz;
-              off[i] = static_cast<std::ptrdiff_t>(i * n + g.index(0, yy, zz));
-            } else if (bs.kind == Boundary::Walls) {
-              const auto& uw = kCz[i] > 0 ? bs.wall_top : bs.wall_bottom;
-              off[i] = static_cast<std::ptrdiff_t>(opposite(i) * n + row);
-              dx[i] = 0;
-              corr[i] = static_cast<T>(-6.0 * kW[i] * (kCx[i] * uw[0] + kCy[i] * uw[1] + kCz[i] * uw[2]));
-            } else {  // stress: free-slip plane, specular reflection
-              off[i] = static_cast<std::ptrdiff_t>(reflect_z(i) * n + g.index(0, yy, z));
-            }
-          } else {
-            off[i] = static_cast<std::ptrdiff_t>(i * n + g.index(0, yy, zz));
-          }
-        }
-        T fx = static_cast<T>(uniform_force_[0]), fy = static_cast<T>(uniform_force_[1]),
-          fz = static_cast<T>(uniform_force_[2]);
-        if (!layer_force_.empty()) {
-          fx = static_cast<T>(uniform_force_[0] + layer_force_[z][0]);
-          fy = static_cast<T>(uniform_force_[1] + layer_force_[z][1]);
-          fz = static_cast<T>(uniform_force_[2] + layer_force_[z][2]);
-        }
-        if (nx < 3) {
-          for (int x = 0; x < nx; ++x) cell<true, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld);
-          continue;
-        }
-        cell<true, Field>(src, dst, n, row, 0, nx, off, dx, corr, fx, fy, fz, fld);
-        if (use_avx512_)
-          interior_avx512<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-        else if (use_avx2_)
-          interior_avx2<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-        else
-          interior<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-        cell<true, Field>(src, dst, n, row + nx - 1, nx - 1, nx, off, dx, corr, fx, fy, fz, fld);
-      }
-  }
-
-  Populations<S> pop_;
-  Op<T> op_;
-  int threads_ = 1;
-  bool use_avx2_ = simd_avx2();
-  bool use_avx512_ = simd_avx512();
-  /// Small lattices run on one thread: a parallel region costs more than their sweep (and much more
-  /// when other processes share the cores).
-  bool parallel_ = true;
-};
-
-template <class S>
-std::unique_ptr<LatticeSolver> make_for_storage(const SolverSpec& spec) {
-  if (spec.collision == "bgk") return std::make_unique<Solver<S, Bgk>>(spec);
-  if (spec.collision == "trt") return std::make_unique<Solver<S, Trt>>(spec);
-  if (spec.collision == "eggels_somers") return std::make_unique<Solver<S, EggelsSomers>>(spec);
-  throw Error("lbm: unknown collision operator '" + spec.collision + "' (eggels_somers, bgk, trt)");
-}
-
-}  // namespace
+}  // namespace detail
 
 std::unique_ptr<LatticeSolver> make_solver(const SolverSpec& spec) {
-  switch (spec.precision) {
-    case Precision::Double: return make_for_storage<Deviation<double>>(spec);
-    case Precision::Single: return make_for_storage<Deviation<float>>(spec);
-    case Precision::SingleNaive: return make_for_storage<Naive<float>>(spec);
-  }
-  throw Error("lbm: bad precision");
+  return collision_operators().get(spec.collision).create(spec);
 }
 
 }  // namespace aggflow::lbm

@@ -1,6 +1,7 @@
 #pragma once
 // The lattice solver (docs/lbm.md): one virtual call per lattice step into a kernel templated on the
-// storage (double, float as deviation, float naive) and the collision operator. Fused
+// storage (double, float as deviation, float naive) and the collision operator (solver_kernel.hpp);
+// the operator and the z boundary are chosen by name from the tables of lattice_registry.hpp. Fused
 // collide-and-stream over two lattices (push: read the cell, collide, write each population to its
 // neighbour), OpenMP over the (z, y) rows. Everything here is in lattice units (dx = dt = rho0 = 1).
 //
@@ -28,7 +29,7 @@ const char* to_string(Precision p);
 
 struct SolverSpec {
   Grid grid;
-  std::string collision = "eggels_somers";
+  std::string collision = "eggels_somers";  ///< name in the collision table
   Precision precision = Precision::Double;
   Relaxation relax;
   BoundarySpec boundary;
@@ -87,6 +88,9 @@ class LatticeSolver {
 
   const Grid& grid() const { return spec_.grid; }
   const SolverSpec& spec() const { return spec_; }
+  const LatticeBoundary& boundary() const { return *boundary_; }
+  /// Velocities of the walls at z = 0 and z = nz (lattice units; the `walls` boundary uses them).
+  void set_wall_velocities(const std::array<double, 3>& bottom, const std::array<double, 3>& top);
   long long steps() const { return steps_; }
   double tau() const { return 1.0 / spec_.relax.omega; }
 
@@ -103,12 +107,14 @@ class LatticeSolver {
 
  protected:
   SolverSpec spec_;
+  std::shared_ptr<const LatticeBoundary> boundary_;  ///< of spec_.boundary.kind
   long long steps_ = 0;
   std::array<double, 3> uniform_force_{0, 0, 0};
   std::vector<std::array<double, 3>> layer_force_;
   std::vector<double> field_;
 };
 
+/// The solver of spec.collision (Error listing the registered operators when unknown).
 std::unique_ptr<LatticeSolver> make_solver(const SolverSpec& spec);
 
 }  // namespace aggflow::lbm

@@ -109,7 +109,7 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
   }
   lbm_->setup(model_scene_, s);
   const UnitMap& units = lbm_->units();
-  domain_ = {lbm_->solver().grid(), lbm_->solver().spec().boundary.kind == Boundary::Periodic};
+  domain_ = {lbm_->solver().grid(), lbm_->solver().boundary().periodic_z()};
   r_lat_ = phys_.particle_radius / units.dx;
   if (r_lat_ < 1.5 && log_) log_->warn("lbm_ibm: Rp = {:.3g} dx: the 3-point kernel needs Rp of a few dx", r_lat_);
   // The interface's radius offset depends on tau (docs/ibm.md, "Retraction and tau"): by default the
