@@ -82,6 +82,9 @@ include(CMakePackageConfigHelpers)
 install(TARGETS aggflow EXPORT aggflowTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS aggflow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY core/include/aggflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+# The lattice-Boltzmann headers, for plugins that add a collision operator or boundary (docs/lbm.md).
+install(DIRECTORY modules/flow/lbm/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/modules/flow/lbm FILES_MATCHING PATTERN "*.hpp"
+        PATTERN ibm EXCLUDE)
 install(FILES ${CMAKE_BINARY_DIR}/generated/aggflow/build_info.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/aggflow)
 install(EXPORT aggflowTargets NAMESPACE aggflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aggflow)
 configure_package_config_file(cmake/aggflowConfig.cmake.in ${CMAKE_BINARY_DIR}/aggflowConfig.cmake

@@ -29,6 +29,8 @@ foreach(p good wrong_abi wrong_build duplicate no_descriptor no_register lbm_col
   set_target_properties(test_${p}_plugin PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${AGGFLOW_TEST_PLUGIN_DIR})
   add_dependencies(aggflow_tests test_${p}_plugin)
 endforeach()
+# A plugin that adds a lattice-Boltzmann collision operator compiles its kernels: with OpenMP, as the kernel's.
+target_link_libraries(test_lbm_collision_plugin PRIVATE OpenMP::OpenMP_CXX)
 target_compile_definitions(aggflow_tests PRIVATE AGGFLOW_TEST_PLUGIN_DIR="${AGGFLOW_TEST_PLUGIN_DIR}")
 
 # The example plugin built out of tree against the installed package, then used by a config
