@@ -244,7 +244,7 @@ void LbmIbmFlow::linear_reaction() {
 
 /// Each particle's mean velocity over the coming DEM sub-steps, forecast by the integrator from the
 /// linear form: the fluid is forced towards the motion the particle will have (no lag between the
-/// two, stable for any density ratio; docs/ibm.md, "Coupling order").
+/// two, stable for any density ratio; docs/ibm.md, "Linear force form, prediction").
 void LbmIbmFlow::forecast_motion(const ParticleState& s) {
   const UnitMap& units = lbm_->units();
   const double force_to_si = units.force_to_si(1.0);
