@@ -1,5 +1,5 @@
 #pragma once
-// Analytic references of the flow-solver validation cases (physics.md §7, docs/lbm.md
+// Analytic references of the flow-solver validation cases (docs/lbm.md
 // "Validation"), in lattice units. Shared by the `lbm` FlowModel (param `validation`) and the tests.
 
 #include "modules/flow/lbm/solver.hpp"

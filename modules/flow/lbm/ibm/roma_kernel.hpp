@@ -1,6 +1,6 @@
 #pragma once
-// The regularized delta function of Roma, Peskin & Berger (1999), 3-point support (physics.md §7,
-// docs/ibm.md): r = |x| / dx,
+// The regularized delta function of Roma, Peskin & Berger (1999), 3-point support
+// (docs/ibm.md): r = |x| / dx,
 //   phi(r) = (1 + sqrt(1 - 3 r^2)) / 3                 for r <= 1/2,
 //   phi(r) = (5 - 3 r - sqrt(1 - 3 (1 - r)^2)) / 6     for 1/2 < r <= 3/2,
 //   phi(r) = 0                                          beyond,
