@@ -25,6 +25,10 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # SUNDIALS 6.4 (Debian libsundials-dev): CVODE for the inertia-free implicit integrator.
 find_package(SUNDIALS 6 REQUIRED)
+# KLU (SuiteSparse 5, Debian libsuitesparse-dev): the sparse LU of the overdamped integrator's
+# preconditioner (Davis & Palamadai Natarajan 2010), refactored with the same pivots between set-ups.
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
 
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105651).
 set(AGGFLOW_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
@@ -70,10 +74,10 @@ target_include_directories(aggflow PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/core/include>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:include>)
-target_include_directories(aggflow PRIVATE ${CMAKE_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(aggflow PRIVATE ${CMAKE_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS} ${KLU_INCLUDE_DIR})
 target_link_libraries(aggflow PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
                               PRIVATE OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} ${CMAKE_DL_LIBS}
-                              SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolspgmr_shared)
+                              SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolspgmr_shared ${KLU_LIBRARY})
 target_compile_options(aggflow PRIVATE ${AGGFLOW_WARNINGS})
 set_target_properties(aggflow PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${AGGFLOW_ABI_VERSION})
 

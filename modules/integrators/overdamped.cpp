@@ -11,7 +11,7 @@
 #include <sunlinsol/sunlinsol_spgmr.h>
 
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
+#include <klu.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -64,12 +64,28 @@ struct Overdamped::Impl {
   Motion motion;
   Clock clock;
 
-  // preconditioner: positions through a sparse LU of I - gamma dv/dx, springs by their diagonal
+  // preconditioner: a sparse LU of I - gamma J, J of the free-draining right-hand side
   JacobianBlocks jac;
-  std::vector<double> spring_diag;
+  struct SlotJac {
+    std::uint32_t i, j;
+    std::size_t y, o;                             // first row of the slot in y, in the LU
+    Eigen::Matrix3d Rv[2];                        // d(sliding rate)/dv of side i, j
+    Eigen::Matrix<double, 6, 3> Rw[2];            // d(rates)/dw of side i, j
+    Eigen::Matrix<double, 3, 6> Dv[2], Dw[2];     // dv, dw of side i, j by the six elongations
+  };
+  std::vector<SlotJac> bonded;
+  std::vector<JacobianBlocks::Block> kblocks;  // the stiff part of dF/dx (stiff_blocks)
+  std::vector<std::vector<std::uint32_t>> rows_of, slots_at;
+  std::vector<Eigen::Triplet<double>> trip;
   Eigen::SparseMatrix<double> pmat;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  bool lu_ok = false;
+  klu_common klu;
+  klu_symbolic* klu_sym = nullptr;
+  klu_numeric* klu_num = nullptr;
+  std::vector<int> pattern_outer, pattern_inner;  // of the last symbolic analysis
+  Eigen::VectorXd rhs_c;
+  double free_diag = 1.0;
+  bool lu_ok = false, lu_pattern_ok = false;
+  long pattern_analyses = 0;
 
   // statistics: of the solvers already freed, plus the live one's
   struct Stats {
@@ -88,7 +104,16 @@ struct Overdamped::Impl {
   long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0;
   double last_h = 0.0;
 
-  ~Impl() { free_solver(); }
+  Impl() { klu_defaults(&klu); }
+  ~Impl() {
+    free_solver();
+    free_lu();
+  }
+  void free_lu() {
+    if (klu_num) klu_free_numeric(&klu_num, &klu);
+    if (klu_sym) klu_free_symbolic(&klu_sym, &klu);
+    lu_pattern_ok = false;
+  }
 
   std::size_t size() const { return 3 * n + 6 * cap; }
   static std::uint64_t key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
@@ -267,74 +292,200 @@ struct Overdamped::Impl {
   }
 
   // ---- preconditioner ----------------------------------------------------------------------
-  int precondition_setup(double t, const double* yv, bool jok, int* jcur, double gamma) {
+  /// P = I - gamma J with J the Jacobian of the free-draining right-hand side (exact for
+  /// `free_draining`; for `rpy` its self terms, GMRES accounts for the rest), in four blocks:
+  ///   dv/dx   = du/dx + (1/zeta) dF/dx             (the central laws' analytic stiffness)
+  ///   dv/dxi  = (1/zeta) dF/dxi                    (a spring's force on its two particles)
+  ///   dxi'/dx = (dxi'/dv) (dv/dx)                  (neighbours' normal forces turn into sliding)
+  ///   dxi'/dxi = (dxi'/dv)(dv/dxi) + (dxi'/dw)(dw/dxi)  (springs sharing a particle, self decay)
+  /// The springs' rates are linear in the velocities (spring::rates); the terms of order |xi|
+  /// (the carrying of xi with the turning axis) and the springs' torques' dependence on x are left
+  /// out. The slip beyond the cap enters exactly. Factored once per set-up (sparse LU).
+  /// The stiff part of dF/dx for the preconditioner: the pairs within the slot margin of bonding
+  /// (contacts and near-contacts; a pair at a gap of 0.02 Rp is about 1e-4 as stiff as a contact), the
+  /// laws of one pair summed, and the diagonal blocks as minus the sum of a row's off-diagonal ones
+  /// (pair forces depend on differences of positions only). The pattern then follows the contacts.
+  void stiff_blocks() {
+    std::unordered_map<std::uint64_t, std::size_t> at;
+    kblocks.clear();
+    std::vector<Eigen::Matrix3d> diag(n, Eigen::Matrix3d::Zero());
+    std::vector<char> has(n, 0);
+    for (const auto& B : jac.blocks) {
+      if (B.row == B.col) continue;
+      const double g = (trial.x[B.col] - trial.x[B.row]).norm() - trial.radius[B.row] - trial.radius[B.col];
+      if (g >= st.bond_gap + slot_margin) continue;
+      const auto [it, fresh] = at.emplace(key(B.row, B.col), kblocks.size());
+      if (fresh) kblocks.push_back({B.row, B.col, B.m});
+      else kblocks[it->second].m += B.m;
+      diag[B.row] -= B.m;
+      has[B.row] = 1;
+    }
+    for (std::uint32_t i = 0; i < n; ++i)
+      if (has[i]) kblocks.push_back({i, i, diag[i]});
+  }
+
+  int precondition_setup(double t, const double* yv, int* jcur, double gamma) {
     if (!unpack(yv)) return 1;
     clock.time = t;
-    if (!jok || jac.blocks.empty()) {
-      jac.blocks.clear();
-      // The central laws' stiffness only: the springs' (k_t) is 1e-5 of the contact's and would
-      // cost a coloured finite difference at every set-up.
-      sys->position_jacobian(trial, h, clock, jac, 1e-7, false, true);
-      *jcur = 1;
-    } else {
-      *jcur = 0;
+    // The Jacobian afresh at every set-up, also when CVODE offers to reuse it (jok): the contacts'
+    // stiffness changes steeply with the gap, and a stale one cost 1.6x the Krylov iterations on the
+    // reference case; the analytic blocks are cheap beside the factorization.
+    jac.blocks.clear();
+    sys->position_jacobian(trial, h, clock, jac, 1e-7, false, true);
+    stiff_blocks();
+    *jcur = 1;
+    const std::size_t nx = 3 * n;
+    trip.clear();
+    for (std::size_t q = 0; q < nx; ++q) trip.emplace_back(q, q, 1.0);
+    // Every entry of a block, zero or not: the pattern then depends on the pairs and bonds only, and
+    // the symbolic analysis is reused while they do not change.
+    auto add = [&](std::size_t r0, std::size_t c0, const auto& blk, double c) {
+      for (int r = 0; r < blk.rows(); ++r)
+        for (int col = 0; col < blk.cols(); ++col) trip.emplace_back(r0 + r, c0 + col, c * blk(r, col));
+    };
+    // dv/dx
+    rows_of.assign(n, {});
+    for (std::size_t b = 0; b < kblocks.size(); ++b) {
+      const auto& B = kblocks[b];
+      add(3 * B.row, 3 * B.col, B.m, -gamma / drag[B.row]);
+      rows_of[B.row].push_back(static_cast<std::uint32_t>(b));
     }
-    const std::size_t m = 3 * n;
-    std::vector<Eigen::Triplet<double>> tr;
-    tr.reserve(jac.blocks.size() * 9 + m + 3 * n);
-    for (std::size_t q = 0; q < m; ++q) tr.emplace_back(q, q, 1.0);
-    for (const auto& b : jac.blocks) {
-      const double c = -gamma / drag[b.row];
-      for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col)
-          if (b.m(r, col) != 0.0) tr.emplace_back(3 * b.row + r, 3 * b.col + col, c * b.m(r, col));
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col)
-          if (flow_gradient[i](r, col) != 0.0) tr.emplace_back(3 * i + r, 3 * i + col, -gamma * flow_gradient[i](r, col));
-    pmat.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
-    pmat.setFromTriplets(tr.begin(), tr.end());
-    lu.compute(pmat);
-    lu_ok = lu.info() == Eigen::Success;
-    if (!lu_ok) return 1;
-    // Springs: the decay of one spring through its own load, k_t (2/zeta + (a_i^2 + a_j^2)/zeta_r)
-    // sliding and 2 k_t L^2/zeta_r bending (docs/integrators.md); 1/tau_slip beyond the cap or once
-    // separated. The Krylov iterations account for the coupling between springs.
-    spring_diag.assign(6 * cap, 1.0 + gamma / tau_slip);
+    for (std::size_t i = 0; i < n; ++i) add(3 * i, 3 * i, flow_gradient[i], -gamma);
     if (spring) {
+      // Every bonded slot: dxi'/d(v_i, v_j, w_i, w_j) (R) and d(v, w of i, j)/dxi (D), per side.
       const auto& pairs = sys->neighbors().pairs();
-      const double* ys = yv + 3 * n;
+      const double* ys = yv + nx;
+      bonded.clear();
+      slots_at.assign(n, {});
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto i = pairs[k].i, j = pairs[k].j;
         const double ri = trial.radius[i], rj = trial.radius[j];
-        const double r = (trial.x[j] - trial.x[i]).norm();
+        const Eigen::Vector3d d = trial.x[j] - trial.x[i];
+        const double r = d.norm();
         if (pair_slot[k] == kNoSlot || r - ri - rj >= st.bond_gap) continue;
-        const double ai = r * ri / (ri + rj), aj = r * rj / (ri + rj), lever = st.bending_lever_rel * 0.5 * (ri + rj);
-        const double ks = st.k_t * (1.0 / drag[i] + 1.0 / drag[j] + ai * ai * rot_mobility[i] + aj * aj * rot_mobility[j]);
-        const double kb = st.bending ? st.k_t * lever * lever * (rot_mobility[i] + rot_mobility[j]) : 0.0;
-        const std::size_t o = 6 * std::size_t(pair_slot[k]);
+        SlotJac s;
+        s.i = i, s.j = j, s.y = nx + 6 * std::size_t(pair_slot[k]), s.o = nx + 6 * bonded.size();
+        for (int c = 0; c < 6; ++c) trip.emplace_back(s.o + c, s.o + c, 1.0);
+        const Eigen::Vector3d nn = d / r;
+        const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - nn * nn.transpose();
+        Eigen::Matrix3d N;
+        N << 0, -nn.z(), nn.y(), nn.z(), 0, -nn.x(), -nn.y(), nn.x(), 0;  // N w = n x w
+        const double ai = r * ri / (ri + rj), aj = r * rj / (ri + rj);
+        const double L = st.bending ? st.bending_lever_rel * 0.5 * (ri + rj) : 0.0;
+        // d(force elongation)/d(state elongation): the projection, and the cap's (unpack)
+        Eigen::Matrix3d C[2];
         for (int b = 0; b < 2; ++b) {
-          const Eigen::Vector3d xi(ys[o + 3 * b], ys[o + 3 * b + 1], ys[o + 3 * b + 2]);
-          const double rate = (b == 0 ? ks : kb) + (xi.norm() > d_max ? 1.0 / tau_slip : 0.0);
-          for (int a = 0; a < 3; ++a) spring_diag[o + 3 * b + a] = 1.0 + gamma * rate;
+          const Eigen::Vector3d x0(ys[s.y - nx + 3 * b], ys[s.y - nx + 3 * b + 1], ys[s.y - nx + 3 * b + 2]);
+          const Eigen::Vector3d xi = P * x0;
+          const double mag = xi.norm();
+          C[b] = P;
+          if (mag > d_max) {
+            const Eigen::Vector3d e = xi / mag;
+            C[b] = (d_max / mag) * (Eigen::Matrix3d::Identity() - e * e.transpose()) * P;
+          }
+          // the slip beyond the cap, -(|xi| - d_max)/(tau |xi|) xi, differentiated (zero below it)
+          Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+          if (const double m0 = x0.norm(); m0 > d_max) {
+            const Eigen::Vector3d e0 = x0 / m0;
+            S = ((1.0 - d_max / m0) * Eigen::Matrix3d::Identity() + (d_max / m0) * e0 * e0.transpose()) / tau_slip;
+          }
+          add(s.o + 3 * b, s.o + 3 * b, S, gamma);
+        }
+        // R: rows (sliding 0-2, bending 3-5) by the velocity (v) or spin (w) of side 0 (i), 1 (j)
+        s.Rv[0] = -P, s.Rv[1] = P;
+        s.Rw[0].topRows<3>() = ai * N, s.Rw[1].topRows<3>() = aj * N;
+        s.Rw[0].bottomRows<3>() = L * N, s.Rw[1].bottomRows<3>() = -L * N;
+        // D: v and w of side 0, 1 by the slot's six elongations (forces -+ k_t xi_s, torques eq. 9, 11)
+        const double kt = st.k_t;
+        s.Dv[0].setZero(), s.Dv[1].setZero(), s.Dw[0].setZero(), s.Dw[1].setZero();
+        s.Dv[0].leftCols<3>() = (kt / drag[i]) * C[0];
+        s.Dv[1].leftCols<3>() = (-kt / drag[j]) * C[0];
+        s.Dw[0].leftCols<3>() = (ai * kt * rot_mobility[i]) * N * C[0];
+        s.Dw[1].leftCols<3>() = (aj * kt * rot_mobility[j]) * N * C[0];
+        s.Dw[0].rightCols<3>() = (kt * L * rot_mobility[i]) * N * C[1];
+        s.Dw[1].rightCols<3>() = (-kt * L * rot_mobility[j]) * N * C[1];
+        slots_at[i].push_back(static_cast<std::uint32_t>(bonded.size()));
+        slots_at[j].push_back(static_cast<std::uint32_t>(bonded.size()));
+        bonded.push_back(s);
+      }
+      for (const SlotJac& s : bonded) {
+        const std::uint32_t side_p[2] = {s.i, s.j};
+        // dv/dxi: the positions' rows
+        add(3 * s.i, s.o, s.Dv[0], -gamma);
+        add(3 * s.j, s.o, s.Dv[1], -gamma);
+        for (int a = 0; a < 2; ++a) {
+          const std::uint32_t p = side_p[a];
+          // dxi'/dx through v_p = u(x_p) + F_p/zeta_p (sliding rows only: bending has no v)
+          for (const std::uint32_t b : rows_of[p]) {
+            const auto& B = kblocks[b];
+            const Eigen::Matrix3d blk = s.Rv[a] * B.m / drag[p];
+            add(s.o, 3 * B.col, blk, -gamma);
+          }
+          add(s.o, 3 * p, Eigen::Matrix3d(s.Rv[a] * flow_gradient[p]), -gamma);
+          // dxi'/dxi' of every slot q at particle p
+          for (const std::uint32_t qi : slots_at[p]) {
+            const SlotJac& q = bonded[qi];
+            const int side_q = q.i == p ? 0 : 1;
+            Eigen::Matrix<double, 6, 6> blk = s.Rw[a] * q.Dw[side_q];
+            blk.topRows<3>() += s.Rv[a] * q.Dv[side_q];
+            add(s.o, q.o, blk, -gamma);
+          }
         }
       }
     }
-    return 0;
+    // Slots without a spring (free, or separated pairs) relax with 1/tau_slip: solved outside the LU.
+    free_diag = 1.0 + gamma / tau_slip;
+    const std::size_t m = nx + 6 * bonded.size();
+    pmat.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+    pmat.setFromTriplets(trip.begin(), trip.end());
+    pmat.makeCompressed();
+    const bool same_pattern = lu_pattern_ok && pattern_outer.size() == std::size_t(pmat.outerSize()) + 1 &&
+                              std::equal(pattern_outer.begin(), pattern_outer.end(), pmat.outerIndexPtr()) &&
+                              pattern_inner.size() == std::size_t(pmat.nonZeros()) &&
+                              std::equal(pattern_inner.begin(), pattern_inner.end(), pmat.innerIndexPtr());
+    const int mi = static_cast<int>(m);
+    int* ap = pmat.outerIndexPtr();
+    int* ai = pmat.innerIndexPtr();
+    double* ax = pmat.valuePtr();
+    lu_ok = false;
+    if (!same_pattern) {
+      free_lu();
+      klu_sym = klu_analyze(mi, ap, ai, &klu);
+      if (!klu_sym) return 1;
+      pattern_outer.assign(ap, ap + pmat.outerSize() + 1);
+      pattern_inner.assign(ai, ai + pmat.nonZeros());
+      lu_pattern_ok = true;
+      ++pattern_analyses;
+    }
+    // The same pattern: the pivots of the last factorization, unless they have become poor.
+    if (klu_num && klu_refactor(ap, ai, ax, klu_sym, klu_num, &klu) && klu_rcond(klu_sym, klu_num, &klu) &&
+        klu.rcond > 1e-10) {
+      lu_ok = true;
+    } else {
+      if (klu_num) klu_free_numeric(&klu_num, &klu);
+      klu_num = klu_factor(ap, ai, ax, klu_sym, &klu);
+      lu_ok = klu_num != nullptr;
+    }
+    return lu_ok ? 0 : 1;
   }
 
-  /// Block-diagonal: positions by the sparse LU, springs by their diagonal. Applied on the right, so
-  /// that GMRES minimises the true residual: on the left, the stiff coupling of the springs' rates to
-  /// the positions that it leaves out let Newton converge to a wrong state.
+  /// One sparse LU solve. Applied on the right, so that GMRES minimises the true residual (on the
+  /// left, an earlier preconditioner that left out the springs' coupling let Newton converge to a
+  /// wrong state).
   int precondition_solve(const double* r, double* z) {
     if (!lu_ok) return 1;
-    const Eigen::Index m = static_cast<Eigen::Index>(3 * n);
-    Eigen::Map<const Eigen::VectorXd> rx(r, m);
-    Eigen::Map<Eigen::VectorXd> zx(z, m);
-    zx = lu.solve(rx);
-    const std::size_t ns = 6 * cap;
-    for (std::size_t q = 0; q < ns; ++q) z[3 * n + q] = r[3 * n + q] / spring_diag[q];
+    const Eigen::Index m = pmat.rows();
+    const std::size_t nx = 3 * n;
+    // unbonded slots: their own decay; positions and bonded slots (gathered): the LU
+    for (std::size_t q = nx; q < size(); ++q) z[q] = r[q] / free_diag;
+    rhs_c.resize(m);
+    for (std::size_t q = 0; q < nx; ++q) rhs_c[Eigen::Index(q)] = r[q];
+    for (std::size_t b = 0; b < bonded.size(); ++b)
+      for (int c = 0; c < 6; ++c) rhs_c[Eigen::Index(nx + 6 * b + c)] = r[bonded[b].y + c];
+    if (!klu_solve(klu_sym, klu_num, static_cast<int>(m), 1, rhs_c.data(), &klu)) return 1;
+    for (std::size_t q = 0; q < nx; ++q) z[q] = rhs_c[Eigen::Index(q)];
+    for (std::size_t b = 0; b < bonded.size(); ++b)
+      for (int c = 0; c < 6; ++c) z[bonded[b].y + c] = rhs_c[Eigen::Index(nx + 6 * b + c)];
     return 0;
   }
 
@@ -346,6 +497,7 @@ struct Overdamped::Impl {
   /// A new solver from state y0 at t0.
   void start(const std::vector<double>& y0, double t0) {
     free_solver();
+    free_lu();  // pivots from before would make a resumed run differ from the uninterrupted one
     ++restarts;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
     const std::size_t m = size();
@@ -376,15 +528,14 @@ struct Overdamped::Impl {
     if (!ls) throw NumericalError("integrator 'overdamped': SUNLinSol_SPGMR failed");
     check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
     check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
-    jac.blocks.clear();
     need_init = false;
   }
 
   static int cv_rhs(double t, N_Vector yv, N_Vector yd, void* ud) {
     return static_cast<Impl*>(ud)->rhs(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(yd));
   }
-  static int cv_psetup(double t, N_Vector yv, N_Vector, int jok, int* jcur, double gamma, void* ud) {
-    return static_cast<Impl*>(ud)->precondition_setup(t, N_VGetArrayPointer(yv), jok != 0, jcur, gamma);
+  static int cv_psetup(double t, N_Vector yv, N_Vector, int /*jok*/, int* jcur, double gamma, void* ud) {
+    return static_cast<Impl*>(ud)->precondition_setup(t, N_VGetArrayPointer(yv), jcur, gamma);
   }
   static int cv_psolve(double, N_Vector, N_Vector, N_Vector r, N_Vector z, double, double, int, void* ud) {
     return static_cast<Impl*>(ud)->precondition_solve(N_VGetArrayPointer(r), N_VGetArrayPointer(z));
