@@ -158,3 +158,51 @@ run: {duration_strain: 1.5, checkpoint_interval_strain: 0}
   for (std::size_t i = 0; i < x9.size(); ++i) dev = std::max(dev, (x9[i] - x11[i]).norm());
   CHECK(dev < 0.01e-6);
 }
+
+TEST_CASE("overdamped: the preconditioner holds the stiff springs' coupling to the positions", "[overdamped]") {
+  // Reference aggregate 1 with stiff springs (F*t = 10): without the springs' blocks in the
+  // preconditioner, GMRES took 9.2 iterations per Newton iteration and 64 % of the steps had a
+  // Newton failure (docs/benchmarks-work-precision.md); with them, about 3 and 3 %.
+  auto sim = test::make_sim(R"(
+study: {aggregate: 1, ffp_max_N: 1.0e-10, fn_ratio: 10, ft_ratio: 10}
+aggregate: {type: tunable_fractal}
+interactions:
+  - {type: van_der_waals}
+  - {type: born_repulsion}
+  - {type: tangential_spring}
+flow: {type: free_draining}
+integrator: {type: overdamped}
+neighbors: {skin_rel: 0.5}
+observables: [{type: morphology}]
+outputs: []
+run: {duration_strain: 0.5, checkpoint_interval_strain: 0}
+)",
+                            "od-precond");
+  const RunResult r = sim->run();
+  const auto& od = r.summary["overdamped"];
+  const double newton = od["newton_iterations"].get<double>(), steps = od["internal_steps"].get<double>();
+  INFO("Krylov per Newton " << od["krylov_iterations"].get<double>() / newton << ", Newton failures per step "
+                            << od["newton_failures"].get<double>() / steps);
+  CHECK(od["krylov_iterations"].get<double>() / newton < 4.5);
+  CHECK(od["newton_failures"].get<double>() / steps < 0.15);
+}
+
+TEST_CASE("overdamped: cap_mode reset replaces a spring at d_max as the explicit scheme does", "[overdamped]") {
+  // The doublet of the slide test with springs that reset at d_max: a sawtooth of the force between
+  // 0 and (Ft)max, so less mean resistance than sliding at the cap. Both integrators turn it alike;
+  // it turns differently from the sliding springs.
+  const double strain = 2.0;
+  const std::vector<std::string> reset{"interactions[2].cap_mode=reset"};
+  auto od = test::make_sim(doublet(0.01, "{type: overdamped}", strain), "od-reset", reset);
+  const RunResult r = od->run();
+  auto ex = test::make_sim(doublet(0.01, "{type: semi_implicit, position_update: euler}", strain), "ex-reset",
+                           {"run.dt_s=3e-9", reset[0]});
+  ex->run();
+  auto slide = test::make_sim(doublet(0.01, "{type: overdamped}", strain), "od-slide");
+  slide->run();
+  const Eigen::Vector3d p = axis(od->state()), q = axis(ex->state()), s = axis(slide->state());
+  INFO("reset: overdamped " << p.transpose() << ", explicit " << q.transpose() << "; slide " << s.transpose());
+  CHECK(r.summary["overdamped"]["spring_resets"].get<long long>() > 10);
+  CHECK(std::acos(std::min(1.0, p.dot(q))) < 2e-3);
+  CHECK(std::acos(std::min(1.0, p.dot(s))) > 1e-2);
+}

@@ -101,7 +101,18 @@ struct Overdamped::Impl {
       CVodeGetNumPrecEvals(cv, &v), npe += v;
     }
   } done;
-  long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0;
+  long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0, spring_resets = 0;
+  std::vector<int> root_dir, roots_found;  // cap_mode reset
+
+  /// cap_mode reset: the springs that reached d_max (CVODE stopped there) become unloaded springs
+  /// anchored at the current configuration; the solver continues from the changed state.
+  void reset_springs(double t) {
+    check(CVodeGetRootInfo(mem, roots_found.data()), "CVodeGetRootInfo");
+    double* ys = N_VGetArrayPointer(y) + 3 * n;
+    for (std::size_t q = 0; q < 2 * cap; ++q)
+      if (roots_found[q] != 0) ys[3 * q] = ys[3 * q + 1] = ys[3 * q + 2] = 0.0, ++spring_resets;
+    check(CVodeReInit(mem, t, y), "CVodeReInit");
+  }
   double last_h = 0.0;
 
   Impl() { klu_defaults(&klu); }
@@ -280,9 +291,11 @@ struct Overdamped::Impl {
                     xb, st, dxs, dxb);
       // The cap (docs/integrators.md): beyond d_max the spring slips back at the rate
       // (|xi| - d_max)/tau_slip; its force is k_t d_max there (unpack), as in the explicit scheme.
+      // With cap_mode reset, the elongation passes d_max only until the root function below stops
+      // the solver there (the force stays at its cap meanwhile).
       auto slip = [&](const Eigen::Vector3d& xi, Eigen::Vector3d& dxi) {
         const double m = xi.norm();
-        if (m > d_max) dxi -= ((m - d_max) / (tau_slip * m)) * xi;
+        if (m > d_max && !st.cap_reset) dxi -= ((m - d_max) / (tau_slip * m)) * xi;
       };
       slip(xs, dxs);
       slip(xb, dxb);
@@ -385,7 +398,7 @@ struct Overdamped::Impl {
           }
           // the slip beyond the cap, -(|xi| - d_max)/(tau |xi|) xi, differentiated (zero below it)
           Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-          if (const double m0 = x0.norm(); m0 > d_max) {
+          if (const double m0 = x0.norm(); m0 > d_max && !st.cap_reset) {
             const Eigen::Vector3d e0 = x0 / m0;
             S = ((1.0 - d_max / m0) * Eigen::Matrix3d::Identity() + (d_max / m0) * e0 * e0.transpose()) / tau_slip;
           }
@@ -507,6 +520,14 @@ struct Overdamped::Impl {
     double* yv = N_VGetArrayPointer(y);
     double* av = N_VGetArrayPointer(atol);
     std::copy(y0.begin(), y0.end(), yv);
+    // cap_mode reset: a spring that starts at its cap (a committed state taken just as it reached
+    // d_max) is reset now; the root function would not see it cross.
+    if (spring && st.cap_reset)
+      for (std::size_t q = 0; q < 2 * cap; ++q) {
+        double* x = yv + 3 * n + 3 * q;
+        if (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] >= d_max * d_max * (1.0 - 1e-9))
+          x[0] = x[1] = x[2] = 0.0, ++spring_resets;
+      }
     // Absolute tolerances in the units that matter: the equilibrium gap for positions, d_max for
     // elongations (a tolerance relative to absolute positions would allow errors of the size of the
     // gap far from the origin).
@@ -528,6 +549,13 @@ struct Overdamped::Impl {
     if (!ls) throw NumericalError("integrator 'overdamped': SUNLinSol_SPGMR failed");
     check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
     check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
+    if (spring && st.cap_reset && cap > 0) {
+      check(CVodeRootInit(mem, static_cast<int>(2 * cap), &Impl::cv_roots), "CVodeRootInit");
+      root_dir.assign(2 * cap, -1);  // g falling through zero: a spring reaching d_max
+      check(CVodeSetRootDirection(mem, root_dir.data()), "CVodeSetRootDirection");
+      check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+      roots_found.assign(2 * cap, 0);
+    }
     need_init = false;
   }
 
@@ -541,6 +569,17 @@ struct Overdamped::Impl {
     return static_cast<Impl*>(ud)->precondition_solve(N_VGetArrayPointer(r), N_VGetArrayPointer(z));
   }
   static void cv_silent(int, const char*, const char*, char*, void*) {}
+  /// cap_mode reset: g = d_max^2 - |xi|^2 for each spring of each slot; CVODE locates where one
+  /// reaches d_max (a free slot holds zero, a removed spring decays: neither reaches it).
+  static int cv_roots(double, N_Vector yv, double* g, void* ud) {
+    const Impl& m = *static_cast<Impl*>(ud);
+    const double* ys = N_VGetArrayPointer(yv) + 3 * m.n;
+    for (std::size_t q = 0; q < 2 * m.cap; ++q) {
+      const double* x = ys + 3 * q;
+      g[q] = m.d_max * m.d_max - (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    }
+    return 0;
+  }
 
   void first_use(System& s) {
     sys = &s;
@@ -660,9 +699,14 @@ double Overdamped::advance(System& sys) {
   double t = 0.0;
   CVodeGetCurrentTime(m.mem, &t);
   bool pending_restart = false;
+  double pending_reset = -1.0;
   while (t < t_out) {
     const int flag = CVode(m.mem, t_out, m.y, &t, CV_ONE_STEP);
     CVodeGetLastStep(m.mem, &m.last_h);
+    if (flag == CV_ROOT_RETURN) {  // a spring reached d_max (cap_mode reset)
+      if (t < t_out) m.reset_springs(t);
+      else pending_reset = t;  // after the output state is taken from the interpolant
+    }
     if (flag < 0) {
       long nst = 0;
       CVodeGetNumSteps(m.mem, &nst);
@@ -709,6 +753,7 @@ double Overdamped::advance(System& sys) {
         for (std::size_t q = 0; q < spring::kWidth; ++q) row[q] = 0.0;
     }
   }
+  if (pending_reset >= 0.0) m.reset_springs(pending_reset);
   if (pending_restart) {
     double tc = t_out;
     CVodeGetCurrentTime(m.mem, &tc);
@@ -744,6 +789,7 @@ void Overdamped::summary(nlohmann::json& j) const {
                      {"solver_restarts", m.restarts},
                      {"neighbour_rebuilds_within_steps", m.inner_rebuilds},
                      {"overlap_rejections", m.overlap_rejections},
+                     {"spring_resets", m.spring_resets},
                      {"spring_slots", m.cap},
                      {"last_internal_step_s", m.last_h}};
 }

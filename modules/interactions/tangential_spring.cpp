@@ -19,6 +19,11 @@ void TangentialSpring::declare(ParamDecl& d) {
   d.real("bending_lever_rel", 2.0, "1",
          "lever of the bending spring as a multiple of the radius (2: the rod between the centres, eq. 13)")
       .positive();
+  d.string("cap_mode", "slide",
+           "what a spring does at the critical elongation d_max: slide (it stops elongating and slides at "
+           "(Ft)max = k_t d_max, perfectly plastic) or reset (it is replaced by an unloaded spring anchored at the "
+           "current configuration; docs/interactions.md §4.4)")
+      .choices({"slide", "reset"});
 }
 
 TangentialSpring::TangentialSpring(const Params& p, const Scene& s) {
@@ -27,6 +32,7 @@ TangentialSpring::TangentialSpring(const Params& p, const Scene& s) {
   st_.bond_gap = p.real("bond_gap_m");
   st_.bending = p.boolean("bending");
   st_.bending_lever_rel = p.real("bending_lever_rel");
+  st_.cap_reset = p.str("cap_mode") == "reset";
   // Stability: the integrators turn tangential_stiffness() into a rotational stiffness with lever
   // 2Rp (modules/integrators). Sliding (lever Rp) and bending (lever L Rp) together act on a
   // relative rotation with k_t Rp^2 (1 + L^2): report k_t max(1, (1 + L^2)/4) so that the bound

@@ -35,6 +35,9 @@ struct Settings {
   double bond_gap = 1e-9;       ///< a spring exists while the surface gap is below this, m
   bool bending = true;
   double bending_lever_rel = 2.0;  ///< bending lever as a multiple of the (mean) radius
+  /// At d_max a spring slides at its cap (false: perfectly plastic, the default) or is replaced by
+  /// an unloaded one anchored where the particles are (true: `cap_mode: reset`, docs/interactions.md §4.4).
+  bool cap_reset = false;
 };
 
 /// Loads of one pair: force on j (i gets -f_j) and torques on i and j.
@@ -67,6 +70,15 @@ inline bool cap(Eigen::Vector3d& xi, double d) {
   const double m = std::sqrt(m2);
   if (m <= d) return false;
   xi *= d / m;
+  return true;
+}
+
+/// What happens to a spring whose elongation passed d: rescaled onto the cap (slide) or replaced
+/// by an unloaded spring (reset). Returns true when it acted.
+inline bool at_cap(Eigen::Vector3d& xi, double d, bool reset) {
+  if (!reset) return cap(xi, d);
+  if (xi.squaredNorm() <= d * d) return false;
+  xi.setZero();
   return true;
 }
 
@@ -154,8 +166,8 @@ template <bool Advance>
       s1 += dt * (v_rel - n * n.dot(v_rel));
       // Bending: relative rotation of the two particles about axes normal to n (eq. 8).
       if (st.bending) b1 += (dt * lever_b) * (wj - wi).cross(n);
-      const bool c1 = cap(s1, d_max);
-      const bool c2 = cap(b1, d_max);
+      const bool c1 = at_cap(s1, d_max, st.cap_reset);
+      const bool c2 = at_cap(b1, d_max, st.cap_reset);
       if (change && (c1 || c2)) *change = kCapped;
     }
     xs = s1;
