@@ -2,9 +2,12 @@
 """docs/study-results.md from an `aggflow sweep configs/sweep-study.yaml` directory (docs/studies.md).
 
     tools/study_results.py SWEEP_DIR [SWEEP_DIR ...] [--docs docs] [--note TEXT] [--append FILE]
+                           [--merged NAME]
 
 Runs tools/sweep_report.py on each sweep for its tables and plots (DOCS/study-results/<sweep>/),
 then adds, over all of them,
+(with --merged NAME, the sweeps are first joined into one, DOCS/study-results/NAME/: a grid run in
+parts gets one set of tables and plots),
 what the study's answer needs beyond them: per force-ratio row the outcome counts and the mean
 <Df> of the survivors (the last completed revolution), how many reached the steady state and
 after how many revolutions, and the cost: wall time per case (distribution) and in all.
@@ -17,6 +20,31 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
+
+
+def merge(dirs, name, tmp):
+    """One sweep directory joining several (their cases linked, results.csv and failures.csv joined)."""
+    out = os.path.join(tmp, name)
+    os.makedirs(os.path.join(out, "cases"))
+    for fname in ("results.csv", "failures.csv"):
+        header, body = None, []
+        for d in dirs:
+            p = os.path.join(d, fname)
+            if not os.path.exists(p):
+                continue
+            lines = open(p).read().splitlines()
+            if lines:
+                header = header or lines[0]
+                body += lines[1:]
+        if header:
+            open(os.path.join(out, fname), "w").write("\n".join([header] + body) + "\n")
+    for d in dirs:
+        for c in os.listdir(os.path.join(d, "cases")):
+            os.symlink(os.path.abspath(os.path.join(d, "cases", c)), os.path.join(out, "cases", c))
+    parts = " + ".join(os.path.basename(json.load(open(os.path.join(d, "sweep.json"))).get("sweep", d)) for d in dirs)
+    json.dump({"sweep": f"{name} ({parts})", "cases": []}, open(os.path.join(out, "sweep.json"), "w"))
+    return out
 
 
 def main():
@@ -26,7 +54,10 @@ def main():
     ap.add_argument("--docs", default=os.path.join(os.path.dirname(__file__), "..", "docs"))
     ap.add_argument("--note", default="")
     ap.add_argument("--wall", type=float, default=None, help="wall time of the sweep, s (else the sum / jobs)")
+    ap.add_argument("--merged", default=None, help="join the sweeps into one named sweep first")
     a = ap.parse_args()
+    if a.merged:
+        a.sweep_dirs = [merge(a.sweep_dirs, a.merged, tempfile.mkdtemp(prefix="study_results_"))]
     out = os.path.join(a.docs, "study-results")
     os.makedirs(out, exist_ok=True)
     rows = []

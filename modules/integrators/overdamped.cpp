@@ -111,6 +111,10 @@ struct Overdamped::Impl {
     double* ys = N_VGetArrayPointer(y) + 3 * n;
     for (std::size_t q = 0; q < 2 * cap; ++q)
       if (roots_found[q] != 0) ys[3 * q] = ys[3 * q + 1] = ys[3 * q + 2] = 0.0, ++spring_resets;
+    done.add(mem);  // CVodeReInit zeroes the counters
+    // The rest of the state is smooth: start again from a tenth of the last step, not from CVODE's
+    // own estimate (which begins orders of magnitude smaller and costs tens of steps to grow).
+    if (last_h > 0.0) check(CVodeSetInitStep(mem, 0.1 * last_h), "CVodeSetInitStep");
     check(CVodeReInit(mem, t, y), "CVodeReInit");
   }
   double last_h = 0.0;
