@@ -10,7 +10,9 @@
 #   build/aggflow sweep configs/sweep-study.yaml --out runs/study --jobs 2
 #   mpirun -np 64 build/aggflow sweep configs/sweep-study.yaml --out runs/study     # on a cluster
 #
-# Results, wall time and per-case cost: docs/study-results.md.
+# Results, wall time and per-case cost: docs/study-results.md. The 260 cases other than F*n = 1,
+# F*t = 100 take about 21 min with --jobs 2 on a 2-core machine; those ten (stick-slip of stiff
+# springs on weak bonds) take 15-360 s per revolution each, about 5 core-hours to steady state.
 #
 # study.fn_max_N / study.ft_max_N are sweep-only axes in newtons: each case gets
 # study.fn_ratio = fn_max_N / ffp_max_N and study.ft_ratio = ft_max_N / ffp_max_N.

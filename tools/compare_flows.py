@@ -4,21 +4,42 @@
 where the outcome differs marked; per force-ratio row the counts and the survivors' mean <Df>.
 
     tools/compare_flows.py A/results.csv[,A2/results.csv] B/results.csv[,...] [--names free_draining rpy] [--b-ft-scale F]
+                           [--ignore-ffp] [--revolution N]
+
+With --revolution N both sets are compared at the same horizon, the end of revolution N (strain
+4 pi N): a case that broke later counts as intact there, and <Df> is that revolution's mean
+(cases/<case>/summary.json, df_mean_per_revolution), not the last one's.
 
 The cases are those of B (several results.csv may be joined with commas), each with A's same case.
 """
 import argparse
 import csv
+import json
+import math
+import os
 import statistics
 
 
-def load(path, ft_scale=1.0, ignore_ffp=False):
+def at_revolution(path, r, n):
+    """The row `r` of results.csv `path` as it stood at the end of revolution n."""
+    j = json.load(open(os.path.join(os.path.dirname(path), "cases", r["case"], "summary.json")))
+    rate = j["strain"] / j["simulated_time_s"] if j.get("simulated_time_s") else 0.0
+    r = dict(r)
+    if r["outcome"] == "broke" and rate > 0 and float(r["breakage_time_s"]) * rate > 4 * math.pi * n:
+        r["outcome"] = "survived"
+    revs = j.get("df_mean_per_revolution") or []
+    r["mean_df"] = f"{revs[n - 1]}" if r["outcome"] != "broke" and len(revs) >= n else ""
+    return r
+
+
+def load(path, ft_scale=1.0, ignore_ffp=False, revolution=None):
     # keyed by aggregate, (Ff/p)max, F*n and F*t (times ft_scale: a sweep run at scaled F*t compared at
     # its nominal F*t); numbers normalised so that "1" and "1.0" match
     def key(r):
         return (r["aggregate"], "any" if ignore_ffp else f"{float(r['ffp_max_N']):g}", f"{float(r['fn_ratio']):g}",
                 f"{float(r['ft_ratio']) * ft_scale:g}")
-    return {key(r): r for r in csv.DictReader(open(path))}
+    rows = csv.DictReader(open(path))
+    return {key(r): (at_revolution(path, r, revolution) if revolution else r) for r in rows}
 
 
 def cell(r):
@@ -38,12 +59,14 @@ def main():
                     help="B was run at F*t / this factor (compare at the nominal F*t): 0.5 for a doubled k_t")
     ap.add_argument("--ignore-ffp", action="store_true",
                     help="match cases on the force ratios only (the inertia-free limit depends on nothing else)")
+    ap.add_argument("--revolution", type=int, default=None,
+                    help="compare at the end of revolution N (outcome then, that revolution's <Df>)")
     o = ap.parse_args()
     A, B = {}, {}
     for f in o.a.split(","):
-        A.update(load(f, 1.0, o.ignore_ffp))
+        A.update(load(f, 1.0, o.ignore_ffp, o.revolution))
     for f in o.b.split(","):
-        B.update(load(f, o.b_ft_scale, o.ignore_ffp))
+        B.update(load(f, o.b_ft_scale, o.ignore_ffp, o.revolution))
     # the cases of the second set (a subset of the grid is enough), with the first set's same cases
     keys = sorted(B, key=lambda k: (-float(k[2]), -float(k[3]), int(k[0])))
     na, nb = o.names

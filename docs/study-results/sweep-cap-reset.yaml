@@ -1,6 +1,6 @@
 # Issue 18 (docs/tangential-review.md §R.9): tangential_spring cap_mode: reset (a spring reaching
 # d_max is replaced by an unloaded one) on the rows of the issue's complaint, F*t = 0.1 at F*n = 1
-# and 10, aggregates 1-5, one revolution, with the inertia-free integrator; compared with the first
+# and 10, the ten reference aggregates, one revolution, with the inertia-free integrator; compared with the first
 # revolution of the same cases with cap_mode: slide in the full study (docs/study-results.md).
 # (Ff/p)max = 1e-9 N; the inertia-free limit depends on the force ratios only.
 #
@@ -15,5 +15,5 @@ set:
   study.ffp_max_N: 1.0e-9
   study.ft_ratio: 0.1
 axes:
-  study.aggregate: [1, 2, 3, 4, 5]
+  study.aggregate: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
   study.fn_ratio: [1, 10]

@@ -794,6 +794,7 @@ void Overdamped::summary(nlohmann::json& j) const {
                      {"neighbour_rebuilds_within_steps", m.inner_rebuilds},
                      {"overlap_rejections", m.overlap_rejections},
                      {"spring_resets", m.spring_resets},
+                     {"preconditioner_pattern_analyses", m.pattern_analyses},
                      {"spring_slots", m.cap},
                      {"last_internal_step_s", m.last_h}};
 }
