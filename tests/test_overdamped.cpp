@@ -67,6 +67,24 @@ std::string doublet(double ft_ratio, const std::string& integrator, double strai
 }
 
 Eigen::Vector3d axis(const ParticleState& s) { return (s.x[1] - s.x[0]).normalized(); }
+
+/// Reference aggregate 1 at F*n = 10 and the given F*t, free draining, overdamped, to `strain`.
+std::string reference_aggregate(double ft_ratio, double strain) {
+  return fmt::format(R"(
+study: {{aggregate: 1, ffp_max_N: 1.0e-10, fn_ratio: 10, ft_ratio: {}}}
+aggregate: {{type: tunable_fractal}}
+interactions:
+  - {{type: van_der_waals}}
+  - {{type: born_repulsion}}
+  - {{type: tangential_spring}}
+flow: {{type: free_draining}}
+integrator: {{type: overdamped}}
+observables: [{{type: morphology}}]
+outputs: []
+run: {{duration_strain: {}, checkpoint_interval_strain: 0}}
+)",
+                     ft_ratio, strain);
+}
 }  // namespace
 
 TEST_CASE("overdamped: a free sphere is advected at gamma-dot z and spins at gamma-dot/2", "[overdamped][rpy]") {
@@ -134,20 +152,7 @@ TEST_CASE("overdamped: the inertia-free limit depends on the force ratios only",
   // (F*n, F*t) = (10, 0.1) at (Ff/p)max = 1e-9 N and 1e-11 N (shear rates 100x apart): the same
   // Df against strain, and the same shape.
   auto run_at = [](const std::string& ffp, const std::string& name) {
-    auto sim = test::make_sim(R"(
-study: {aggregate: 1, ffp_max_N: 1.0e-10, fn_ratio: 10, ft_ratio: 0.1}
-aggregate: {type: tunable_fractal}
-interactions:
-  - {type: van_der_waals}
-  - {type: born_repulsion}
-  - {type: tangential_spring}
-flow: {type: free_draining}
-integrator: {type: overdamped}
-observables: [{type: morphology}]
-outputs: []
-run: {duration_strain: 1.5, checkpoint_interval_strain: 0}
-)",
-                              name, {"study.ffp_max_N=" + ffp});
+    auto sim = test::make_sim(reference_aggregate(0.1, 1.5), name, {"study.ffp_max_N=" + ffp});
     const RunResult r = sim->run();
     return std::make_pair(r.summary["df_final"].get<double>(), sim->state().x);
   };
@@ -163,21 +168,7 @@ TEST_CASE("overdamped: the preconditioner holds the stiff springs' coupling to t
   // Reference aggregate 1 with stiff springs (F*t = 10): without the springs' blocks in the
   // preconditioner, GMRES took 9.2 iterations per Newton iteration and 64 % of the steps had a
   // Newton failure (docs/benchmarks-work-precision.md); with them, about 3 and 3 %.
-  auto sim = test::make_sim(R"(
-study: {aggregate: 1, ffp_max_N: 1.0e-10, fn_ratio: 10, ft_ratio: 10}
-aggregate: {type: tunable_fractal}
-interactions:
-  - {type: van_der_waals}
-  - {type: born_repulsion}
-  - {type: tangential_spring}
-flow: {type: free_draining}
-integrator: {type: overdamped}
-neighbors: {skin_rel: 0.5}
-observables: [{type: morphology}]
-outputs: []
-run: {duration_strain: 0.5, checkpoint_interval_strain: 0}
-)",
-                            "od-precond");
+  auto sim = test::make_sim(reference_aggregate(10, 0.5), "od-precond", {"neighbors.skin_rel=0.5"});
   const RunResult r = sim->run();
   const auto& od = r.summary["overdamped"];
   const double newton = od["newton_iterations"].get<double>(), steps = od["internal_steps"].get<double>();
