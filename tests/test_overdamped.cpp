@@ -195,5 +195,5 @@ TEST_CASE("overdamped: cap_mode reset replaces a spring at d_max as the explicit
   INFO("reset: overdamped " << p.transpose() << ", explicit " << q.transpose() << "; slide " << s.transpose());
   CHECK(r.summary["overdamped"]["spring_resets"].get<long long>() > 10);
   CHECK(std::acos(std::min(1.0, p.dot(q))) < 2e-3);
-  CHECK(std::acos(std::min(1.0, p.dot(s))) > 1e-2);
+  CHECK(std::acos(std::min(1.0, p.dot(s))) > 0.1);  // 0.24 rad measured
 }

@@ -4,11 +4,16 @@
 where the outcome differs marked; per force-ratio row the counts and the survivors' mean <Df>.
 
     tools/compare_flows.py A/results.csv[,A2/results.csv] B/results.csv[,...] [--names free_draining rpy] [--b-ft-scale F]
-                           [--ignore-ffp] [--revolution N]
+                           [--ignore-ffp] [--revolution N] [--only-a TEXT] [--only-b TEXT] [--common-revolutions]
 
 With --revolution N both sets are compared at the same horizon, the end of revolution N (strain
 4 pi N): a case that broke later counts as intact there, and <Df> is that revolution's mean
 (cases/<case>/summary.json, df_mean_per_revolution), not the last one's.
+
+--only-a / --only-b keep the cases whose id contains TEXT (one value of an axis that results.csv has
+no column for, e.g. `bond_gap_m0.7e-9`; A and B may then be the same sweep). --common-revolutions
+adds the largest difference of <Df> per revolution over the revolutions both cases completed, among
+the cases that survive in both (cases/<case>/summary.json).
 
 The cases are those of B (several results.csv may be joined with commas), each with A's same case.
 """
@@ -32,13 +37,19 @@ def at_revolution(path, r, n):
     return r
 
 
-def load(path, ft_scale=1.0, ignore_ffp=False, revolution=None):
+def revolutions(path, r):
+    """<Df> per revolution of the case of row `r` of results.csv `path`."""
+    j = json.load(open(os.path.join(os.path.dirname(path), "cases", r["case"], "summary.json")))
+    return j.get("df_mean_per_revolution") or []
+
+
+def load(path, ft_scale=1.0, ignore_ffp=False, revolution=None, only=None):
     # keyed by aggregate, (Ff/p)max, F*n and F*t (times ft_scale: a sweep run at scaled F*t compared at
     # its nominal F*t); numbers normalised so that "1" and "1.0" match
     def key(r):
         return (r["aggregate"], "any" if ignore_ffp else f"{float(r['ffp_max_N']):g}", f"{float(r['fn_ratio']):g}",
                 f"{float(r['ft_ratio']) * ft_scale:g}")
-    rows = csv.DictReader(open(path))
+    rows = [dict(r, _path=path) for r in csv.DictReader(open(path)) if not only or only in r["case"]]
     return {key(r): (at_revolution(path, r, revolution) if revolution else r) for r in rows}
 
 
@@ -61,12 +72,16 @@ def main():
                     help="match cases on the force ratios only (the inertia-free limit depends on nothing else)")
     ap.add_argument("--revolution", type=int, default=None,
                     help="compare at the end of revolution N (outcome then, that revolution's <Df>)")
+    ap.add_argument("--only-a", default=None, help="keep A's cases whose id contains this")
+    ap.add_argument("--only-b", default=None, help="keep B's cases whose id contains this")
+    ap.add_argument("--common-revolutions", action="store_true",
+                    help="also the largest |d<Df>| per revolution over the revolutions both survivors completed")
     o = ap.parse_args()
     A, B = {}, {}
     for f in o.a.split(","):
-        A.update(load(f, 1.0, o.ignore_ffp, o.revolution))
+        A.update(load(f, 1.0, o.ignore_ffp, o.revolution, o.only_a))
     for f in o.b.split(","):
-        B.update(load(f, o.b_ft_scale, o.ignore_ffp, o.revolution))
+        B.update(load(f, o.b_ft_scale, o.ignore_ffp, o.revolution, o.only_b))
     # the cases of the second set (a subset of the grid is enough), with the first set's same cases
     keys = sorted(B, key=lambda k: (-float(k[2]), -float(k[3]), int(k[0])))
     na, nb = o.names
@@ -92,6 +107,18 @@ def main():
         a, b = A.get(k), B.get(k)
         differs = a is not None and b is not None and (a["outcome"] == "broke") != (b["outcome"] == "broke")
         print(f"| {k[0]} | {k[2]} | {k[3]} | {cell(a)} | {cell(b)} | {'**outcome differs**' if differs else ''} |")
+    if o.common_revolutions:
+        worst, pairs = 0.0, 0
+        for k in keys:
+            a, b = A.get(k), B.get(k)
+            if a is None or b is None or "broke" in (a["outcome"], b["outcome"]):
+                continue
+            ra, rb = revolutions(a["_path"], a), revolutions(b["_path"], b)
+            if ra and rb:
+                pairs += 1
+                worst = max(worst, max(abs(x - y) for x, y in zip(ra, rb)))
+        print(f"\nLargest |difference| of ⟨Df⟩ per revolution over the revolutions both completed: {worst:.2g} "
+              f"({pairs} cases that survive in both).")
 
 
 if __name__ == "__main__":

@@ -84,7 +84,7 @@ struct Overdamped::Impl {
   std::vector<int> pattern_outer, pattern_inner;  // of the last symbolic analysis
   Eigen::VectorXd rhs_c;
   double free_diag = 1.0;
-  bool lu_ok = false, lu_pattern_ok = false;
+  bool lu_ok = false;
   long pattern_analyses = 0;
 
   // statistics: of the solvers already freed, plus the live one's
@@ -127,7 +127,6 @@ struct Overdamped::Impl {
   void free_lu() {
     if (klu_num) klu_free_numeric(&klu_num, &klu);
     if (klu_sym) klu_free_symbolic(&klu_sym, &klu);
-    lu_pattern_ok = false;
   }
 
   std::size_t size() const { return 3 * n + 6 * cap; }
@@ -341,6 +340,12 @@ struct Overdamped::Impl {
       if (has[i]) kblocks.push_back({i, i, diag[i]});
   }
 
+  /// n empty lists that keep their capacity from the last set-up.
+  void clear_lists(std::vector<std::vector<std::uint32_t>>& lists) const {
+    lists.resize(n);
+    for (auto& l : lists) l.clear();
+  }
+
   int precondition_setup(double t, const double* yv, int* jcur, double gamma) {
     if (!unpack(yv)) return 1;
     clock.time = t;
@@ -361,7 +366,7 @@ struct Overdamped::Impl {
         for (int col = 0; col < blk.cols(); ++col) trip.emplace_back(r0 + r, c0 + col, c * blk(r, col));
     };
     // dv/dx
-    rows_of.assign(n, {});
+    clear_lists(rows_of);
     for (std::size_t b = 0; b < kblocks.size(); ++b) {
       const auto& B = kblocks[b];
       add(3 * B.row, 3 * B.col, B.m, -gamma / drag[B.row]);
@@ -373,7 +378,7 @@ struct Overdamped::Impl {
       const auto& pairs = sys->neighbors().pairs();
       const double* ys = yv + nx;
       bonded.clear();
-      slots_at.assign(n, {});
+      clear_lists(slots_at);
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto i = pairs[k].i, j = pairs[k].j;
         const double ri = trial.radius[i], rj = trial.radius[j];
@@ -456,7 +461,7 @@ struct Overdamped::Impl {
     pmat.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
     pmat.setFromTriplets(trip.begin(), trip.end());
     pmat.makeCompressed();
-    const bool same_pattern = lu_pattern_ok && pattern_outer.size() == std::size_t(pmat.outerSize()) + 1 &&
+    const bool same_pattern = klu_sym && pattern_outer.size() == std::size_t(pmat.outerSize()) + 1 &&
                               std::equal(pattern_outer.begin(), pattern_outer.end(), pmat.outerIndexPtr()) &&
                               pattern_inner.size() == std::size_t(pmat.nonZeros()) &&
                               std::equal(pattern_inner.begin(), pattern_inner.end(), pmat.innerIndexPtr());
@@ -471,7 +476,6 @@ struct Overdamped::Impl {
       if (!klu_sym) return 1;
       pattern_outer.assign(ap, ap + pmat.outerSize() + 1);
       pattern_inner.assign(ai, ai + pmat.nonZeros());
-      lu_pattern_ok = true;
       ++pattern_analyses;
     }
     // The same pattern: the pivots of the last factorization, unless they have become poor.
