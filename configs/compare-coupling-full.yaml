@@ -4,7 +4,8 @@
 #   free_draining  the study's model (inertia-free, `overdamped`)
 #   rpy            hydrodynamic interactions through the RPY mobility (`overdamped`, docs/flow.md)
 #   lbm_ibm        the resolved fluid at Rp = 2 dx (drag within 0.3 % of Sangani & Acrivos there,
-#                  docs/ibm.md), 48^3 nodes, the study's explicit update at 1e-9 s
+#                  docs/ibm.md), 48^3 nodes, the study's explicit update at 1e-9 s, after a warm-up of
+#                  the fluid
 # A broken aggregate stops its run (observables[0].stop_on_breakage).
 #
 #   build/aggflow compare configs/compare-coupling-full.yaml --out out/compare-coupling-full
@@ -35,6 +36,10 @@ variants:
         tau: 1.0
         boundary: stress
         initial: shear
+        # The fluid starts from the flow around the aggregate, not impulsively (docs/ibm.md,
+        # "Start-up"). The bond forces' reactions go to the fluid (momentum_correction:
+        # per_particle, the default since 2026-12-17), so that the fluid feels the aggregate's rigidity.
+        warmup_viscous_times: 2
         field_interval: 7500       # about 10 frames over the run
         # The aggregate's Reynolds number at this shear rate is the study's own, 0.14 (no lattice
         # speed-up): still Stokes flow to a few per cent, above the default guard of 0.1.

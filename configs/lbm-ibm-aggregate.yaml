@@ -26,6 +26,7 @@ flow:
   tau: 1.0
   boundary: stress
   initial: shear
+  warmup_viscous_times: 2     # start from the flow around the aggregate, not impulsively (docs/ibm.md, "Start-up")
   lattice_speedup: 3          # lattice Re of the aggregate (R_agg ~ 10 Rp) 3 x 0.0265 = 0.08 (docs/ibm.md)
   marker_spacing: 0.8
   inner_layers: 1

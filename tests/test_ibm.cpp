@@ -341,3 +341,95 @@ TEST_CASE("ibm: momentum is conserved with the shared (total) hand-back, two mov
   WARN("two spheres, total hand-back: largest relative momentum error " << worst);
   CHECK(worst < 1e-9);
 }
+
+namespace {
+/// Two neutrally buoyant spheres (R = 2 dx, touching) held along the extensional axis of the shear,
+/// (1, 0, 1)/sqrt 2, by a stiff central spring; returns the spring's tension over the free-draining
+/// tension zeta gamma-dot d / 4 (each sphere dragged along the axis at gamma-dot d / 4 relative to
+/// the fluid), averaged over the last 100 of 400 lattice steps after a warm-up.
+double held_pair_tension_ratio(const std::string& correction, double hand_back_fraction = 0.1) {
+  const double R = 2, gdot = 265.259, Rp = 1e-6, mu = 1e-3, d = 2.0 * Rp;
+  auto p = ibm_params({{"nx", 24LL}, {"ny", 16LL}, {"nz", 24LL}, {"resolution", R}, {"tau", 1.0},
+                       {"boundary", std::string("walls")}, {"initial", std::string("shear")},
+                       {"momentum_correction", correction}, {"warmup_viscous_times", 3.0},
+                       {"hand_back_fraction", hand_back_fraction}, {"aggregate_reynolds_max", 1.0}});
+  auto sc = ibm_scene(gdot);
+  LbmIbmFlow f(p, sc);
+  ParticleState s;
+  const Eigen::Vector3d e = Eigen::Vector3d(1, 0, 1).normalized();
+  s.add_sphere(-0.5 * d * e, Rp, 1000.0);  // the lattice fluid's density: m - alpha = 0
+  s.add_sphere(0.5 * d * e, Rp, 1000.0);
+  f.setup(sc, s);
+  Clock c;
+  c.dt = f.lbm().units().dt;
+  c.shear_rate = gdot;
+  double k = 0, tension = 0;
+  int samples = 0;
+  auto spring = [&](const ParticleState& st, ForceAccumulator& acc) {
+    const Eigen::Vector3d r = st.x[1] - st.x[0];
+    const double t = k * (r.norm() - d);  // > 0: stretched
+    acc.gamma[0] += t * r.normalized();
+    acc.gamma[1] -= t * r.normalized();
+  };
+  for (int step = 0; step < 400; ++step) {
+    dem_step(f, s, c, true, spring);
+    // explicit spring on massless spheres: stable for k dt / |beta| < 1; relaxes in a few steps
+    if (step == 0) k = 0.2 * std::abs(f.held()[0].beta) / c.dt;
+    if (step >= 300) tension += k * ((s.x[1] - s.x[0]).norm() - d), ++samples;
+  }
+  const double fd = 6.0 * std::numbers::pi * mu * Rp * gdot * d / 4.0;
+  return tension / samples / fd;
+}
+}  // namespace
+
+TEST_CASE("ibm: the fluid feels a held pair only with the per-particle hand-back", "[ibm]") {
+  // The bond force is the pair's resistance to the flow's strain. With `total` its reaction never
+  // reaches the fluid (pair forces cancel in the sum), so the fluid strains through the pair and the
+  // bond holds each sphere against its full local slip with the lattice's short-time drag |beta|
+  // (16 zeta at R = 2 dx, tau = 1). With `per_particle` the fluid gets the reaction and slows down
+  // around the pair, as in Stokes flow. Reference: RPY with its strain coupling (docs/flow.md) holds
+  // touching spheres with (1 - A) E r / (relative mobility) = 0.625 E r / (0.75 / zeta), 1.67 times
+  // the free-draining tension (A = 5/r^3 - 8/r^5 of Batchelor & Green 1972; relative mobility
+  // 2 (1 - 3/(2r) + 1/r^3) / zeta, r in radii); lubrication, which RPY lacks, only adds to it.
+  const double total = held_pair_tension_ratio("total");
+  const double own = held_pair_tension_ratio("per_particle");
+  WARN("held pair along the extensional axis: tension / free-draining tension, total " << total << ", per_particle "
+                                                                                         << own << ", RPY 1.67");
+  CHECK(own == Approx(1.67).epsilon(0.4));  // 2.19 measured
+  CHECK(total > 2.5 * own);                 // 7.43 measured
+  // the low-pass of the hand-back (hand_back_fraction, default 0.1) passes the steady force in full
+  CHECK(own == Approx(held_pair_tension_ratio("per_particle", 1.0)).epsilon(0.01));
+}
+
+TEST_CASE("ibm: the warm-up starts the fluid in the flow around the particles' rigid-body motion", "[ibm]") {
+  // Two touching spheres along x through the origin in shear. The rigid-body motion of the warm-up
+  // is the rotation gamma-dot/2 about y: v_z = -gamma-dot x / 2 at each centre. Without a warm-up the
+  // fluid at their markers is the undisturbed shear (v_z = 0); the first coupled step's forecast (the
+  // fluid's velocity at the markers) shows which flow the run starts from.
+  const double R = 2, gdot = 265.259, Rp = 1e-6;
+  auto forecast_vz = [&](double warmup, nlohmann::json* summary) {
+    auto p = ibm_params({{"nx", 24LL}, {"ny", 16LL}, {"nz", 24LL}, {"resolution", R}, {"tau", 1.0},
+                         {"boundary", std::string("walls")}, {"initial", std::string("shear")},
+                         {"warmup_viscous_times", warmup}, {"aggregate_reynolds_max", 1.0}});
+    auto sc = ibm_scene(gdot);
+    LbmIbmFlow f(p, sc);
+    ParticleState s;
+    s.add_sphere({-Rp, 0, 0}, Rp, 1000.0);
+    s.add_sphere({Rp, 0, 0}, Rp, 1000.0);
+    f.setup(sc, s);
+    Clock c;
+    c.dt = f.lbm().units().dt;
+    f.begin_step(s, c);
+    if (summary) f.summary(*summary);
+    return f.held()[1].v_ref.z();
+  };
+  const double rigid = -0.5 * gdot * Rp;
+  nlohmann::json j;
+  const double warm = forecast_vz(3.0, &j), cold = forecast_vz(0.0, nullptr);
+  WARN("v_z at the sphere at x = +Rp: warm-up " << warm << ", none " << cold << ", rigid-body " << rigid << " m/s; "
+                                                << j["ibm"]["warmup"].dump());
+  CHECK(warm == Approx(rigid).epsilon(0.25));
+  CHECK(std::abs(cold) < 0.1 * std::abs(rigid));
+  CHECK(j["ibm"]["warmup"]["lattice_steps"].get<long long>() > 100);
+  CHECK(j["ibm"]["warmup"]["force_change_last_tenth"].get<double>() < 0.05);
+}

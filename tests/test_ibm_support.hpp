@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -58,12 +59,15 @@ inline Scene ibm_scene(double gdot, double dt_dem = 0.0) {
   return s;
 }
 
-/// Advance one DEM step: the flow's forces, then the semi-implicit update (study position rule).
-inline void dem_step(FlowModel& f, ParticleState& s, Clock& c, bool integrate) {
+/// Advance one DEM step: the flow's forces (and `extra`, e.g. a test's pair force), then the
+/// semi-implicit update (study position rule).
+inline void dem_step(FlowModel& f, ParticleState& s, Clock& c, bool integrate,
+                     const std::function<void(const ParticleState&, ForceAccumulator&)>& extra = {}) {
   ForceAccumulator acc;
   acc.reset(s.size());
   f.begin_step(s, c);
   f.add_forces(s, acc, c);
+  if (extra) extra(s, acc);
   if (integrate)
     for (std::size_t i = 0; i < s.size(); ++i) {
       const double mt = (s.mass[i] - acc.alpha[i]) / c.dt;

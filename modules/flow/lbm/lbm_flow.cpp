@@ -246,6 +246,11 @@ void LbmFlow::lattice_step() {
   if (writer_ && solver_->steps() % field_interval_ == 0) writer_->write(*solver_, solver_->steps(), lattice_time());
 }
 
+void LbmFlow::warmup_step() {
+  solver_->step();
+  if (solver_->steps() % check_interval_ == 0) check();
+}
+
 void LbmFlow::check() {
   last_ = solver_->totals();
   if (!last_.finite)

@@ -45,6 +45,10 @@ class LbmFlow final : public FlowModel {
 
   /// Advance the lattice by one lattice step, with checks and output (begin_step calls it).
   void lattice_step();
+  /// A lattice step before the run's time starts (lbm_ibm's warm-up): collide, stream and the bound
+  /// checks, no field output; restart_time() then counts the run's lattice steps from zero.
+  void warmup_step();
+  void restart_time() { solver_->restart_step_count(); }
   /// Bound and NaN checks and drift monitoring now (also run every check_interval lattice steps).
   void check();
 

@@ -92,6 +92,8 @@ class LatticeSolver {
   /// Velocities of the walls at z = 0 and z = nz (lattice units; the `walls` boundary uses them).
   void set_wall_velocities(const std::array<double, 3>& bottom, const std::array<double, 3>& top);
   long long steps() const { return steps_; }
+  /// Count the steps from zero again (after a warm-up of the fluid that precedes the run's time).
+  void restart_step_count() { steps_ = 0; }
   double tau() const { return 1.0 / spec_.relax.omega; }
 
   void set_uniform_force(const std::array<double, 3>& f) { uniform_force_ = f; }

@@ -51,12 +51,22 @@ void LbmIbmFlow::declare(ParamDecl& d) {
                                              "above this bound: the fluid must adapt to the aggregate faster than the shear "
                                              "deforms it (docs/ibm.md)")
       .positive();
-  d.string("momentum_correction", "total", "hand the momentum the particles receive through the implicit beta between "
-                                           "lattice steps to the fluid at the next step: total (the sum over all particles, "
-                                           "shared equally: pair forces cancel, exact linear and angular balance), "
-                                           "per_particle (each particle's own: also the bond-force dipoles; makes "
-                                           "aggregates jitter, docs/ibm.md), none")
+  d.string("momentum_correction", "per_particle", "hand the momentum the particles receive through the implicit beta "
+                                                  "between lattice steps to the fluid: per_particle (each particle's "
+                                                  "own, so the fluid feels the bond forces: the aggregate's rigidity), "
+                                                  "total (the sum over all particles, shared equally: pair forces "
+                                                  "cancel, the fluid strains through an aggregate; docs/ibm.md), none")
       .choices({"total", "per_particle", "none"});
+  d.real("warmup_viscous_times", 0.0, "1", "before the first DEM step, run the lattice with the particles held in the "
+                                           "rigid-body motion of the undisturbed shear about their centroid "
+                                           "(translation u(x_c), rotation gamma-dot/2) for this many viscous times "
+                                           "R_agg^2/nu, so that the run starts from the quasi-steady flow around the "
+                                           "aggregate instead of an impulsive start (docs/ibm.md, \"Start-up\"); 0: none")
+      .non_negative();
+  d.real("hand_back_fraction", 0.1, "1", "fraction of the owed momentum handed to the fluid at each lattice step, the "
+                                         "rest kept owed: below 1 a low-pass that damps the bond forces' jitter at the "
+                                         "lattice step while passing their steady part in full (docs/ibm.md)")
+      .positive().max(1.0);
   d.boolean("fixed", false, "hold every particle at rest (validation: the force and torque on fixed spheres)");
   d.string("ibm_validation", "none", "validation case written to summary.json: sphere_drag (fixed sphere in a "
                                      "periodic array, body force), sphere_torque (fixed sphere in shear), sphere_spin "
@@ -73,6 +83,7 @@ LbmIbmFlow::LbmIbmFlow(const Params& p, const Scene& scene)
   correction_ = p_.str("momentum_correction");
   correct_ = correction_ != "none";
   iterations_ = static_cast<int>(p_.integer("forcing_iterations"));
+  hand_back_fraction_ = p_.real("hand_back_fraction");
   validation_ = p_.str("ibm_validation");
   lbm_ = std::make_unique<LbmFlow>(p_, scene);
 }
@@ -163,6 +174,12 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
       log_->info("lbm_ibm: inner fluid mass {:.4g} kg above the particle mass {:.4g} kg (lattice_speedup {}): alpha "
                  "capped at the particle mass (Stokes limit, docs/ibm.md)",
                  inner_fluid_mass, s.mass[0], speedup_);
+  }
+  // the warm-up's length in lattice steps: viscous times over the particle cloud's radius
+  warmup_viscous_times_ = p_.real("warmup_viscous_times");
+  {
+    const double r_agg_lat = aggregate_radius_ / units.dx;
+    warmup_steps_ = static_cast<long long>(std::ceil(warmup_viscous_times_ * r_agg_lat * r_agg_lat / units.nu_lat));
   }
   field_interval_ = p_.integer("field_interval");
   out_dir_ = scene.out_dir.empty() ? std::filesystem::path(".") : scene.out_dir;
@@ -394,10 +411,12 @@ void LbmIbmFlow::hand_back_owed_momentum(const ParticleState& s, double* field) 
   }
   const UnitMap& units = lbm_->units();
   for (std::size_t p = 0; p < np; ++p) {
-    const Eigen::Vector3d momentum = owed_momentum_[p] * (units.dt / (units.rho * std::pow(units.dx, 4)));
-    const Eigen::Vector3d angular = owed_angular_momentum_[p] * (units.dt / (units.rho * std::pow(units.dx, 5)));
-    owed_momentum_[p].setZero();
-    owed_angular_momentum_[p].setZero();
+    // a fraction of what is owed, the rest stays owed: a first-order low-pass of the hand-back
+    const Eigen::Vector3d momentum = hand_back_fraction_ * owed_momentum_[p] * (units.dt / (units.rho * std::pow(units.dx, 4)));
+    const Eigen::Vector3d angular =
+        hand_back_fraction_ * owed_angular_momentum_[p] * (units.dt / (units.rho * std::pow(units.dx, 5)));
+    owed_momentum_[p] *= 1.0 - hand_back_fraction_;
+    owed_angular_momentum_[p] *= 1.0 - hand_back_fraction_;
     if (momentum.squaredNorm() == 0.0 && angular.squaredNorm() == 0.0) continue;
     const ParticleCoupling& pc = coupling_[p];
     Eigen::Vector3d area_centroid = Eigen::Vector3d::Zero();
@@ -414,6 +433,54 @@ void LbmIbmFlow::hand_back_owed_momentum(const ParticleState& s, double* field) 
   }
 }
 
+/// The warm-up (docs/ibm.md, "Start-up"). Started as an undisturbed shear through resting particles,
+/// the fluid meets the aggregate impulsively: until the disturbance has diffused over the aggregate
+/// (R_agg^2/nu) the particles feel up to |beta|/(6 pi mu a) (16 at Rp = 2 dx, tau = 1) times the
+/// Stokes force, enough to break bonds as strong as the flow's force scale (F*n = 1). Here the
+/// particles stay where they are and every marker is forced with the rigid-body motion of the
+/// undisturbed shear about the centroid, u(x_c) + Omega x (x - x_c), Omega = gamma-dot/2 e_y (the
+/// motion of a torque-free, force-free rigid cluster to leading order); in Stokes flow the flow
+/// field depends on the instantaneous positions and velocities only, so this is the flow the run
+/// would have had at t = 0 without the fluid's inertia. The lattice's step count then starts at zero.
+void LbmIbmFlow::warm_up(const ParticleState& s) {
+  double* field = lbm_->solver().force_field();
+  const UnitMap& units = lbm_->units();
+  const Eigen::Vector3d centre = s.centroid();
+  const Eigen::Vector3d spin(0.0, fixed_ ? 0.0 : 0.5 * phys_.shear_rate, 0.0);
+  const Eigen::Vector3d drift = fixed_ ? Eigen::Vector3d::Zero() : undisturbed_velocity(centre);
+  place_markers(s);
+  const long long sample_at = warmup_steps_ - std::max<long long>(1, warmup_steps_ / 10);
+  Eigen::VectorXd sampled = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(s.size()));
+  for (long long k = 0; k < warmup_steps_; ++k) {
+    gather_node_moments();
+    interpolate();
+    clear_force_field(field);
+    linear_reaction();
+    for (std::size_t p = 0; p < coupling_.size(); ++p) {
+      ParticleCoupling& pc = coupling_[p];
+      pc.v = drift + spin.cross(s.x[p] - centre);
+      pc.omega = spin;
+      pc.v_lat = pc.v * (units.dt / units.dx);
+      pc.omega_lat = pc.omega * units.dt;
+    }
+    marker_forces();
+    spread_forces(field);
+    extra_forcing_passes(field);
+    if (k == sample_at || k + 1 == warmup_steps_) {
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(sampled.size());
+      for (const auto& m : markers_) f.segment<3>(3 * m.particle) -= m.force;
+      if (k + 1 == warmup_steps_) warmup_force_change_ = (f - sampled).norm() / std::max(f.norm(), 1e-300);
+      sampled = f;
+    }
+    lbm_->warmup_step();
+  }
+  lbm_->restart_time();
+  if (log_)
+    log_->info("lbm_ibm: warm-up of {} lattice steps ({} viscous times R_agg^2/nu, R_agg = {:.4g} m) with the "
+               "particles in rigid-body motion; the reactions changed by {:.3g} (relative) over its last tenth",
+               warmup_steps_, warmup_viscous_times_, aggregate_radius_, warmup_force_change_);
+}
+
 void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
   const auto t_in = Clk::now();
   if (have_exit_) {
@@ -423,6 +490,7 @@ void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
   if (held_.size() != s.size()) throw NumericalError("lbm_ibm: the number of particles changed after setup");
   const bool lattice_step = lbm_->lattice_step_due();
   if (lattice_step) {
+    if (lattice_steps_ == 0 && warmup_steps_ > 0) warm_up(s);
     couple(s);
     ++lattice_steps_;
   }
@@ -613,6 +681,9 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
   b["inner_mass_kg"] = inner_mass_;
   b["inner_inertia_kg_m2"] = inner_inertia_;
   b["max_marker_slip_lattice"] = max_marker_slip_;
+  b["warmup"] = {{"viscous_times", warmup_viscous_times_},
+                 {"lattice_steps", warmup_steps_},
+                 {"force_change_last_tenth", warmup_force_change_}};
   // dimensionless numbers of the run
   b["dimensionless"] = {
       {"particle_reynolds_physical", phys_.shear_rate * phys_.particle_radius * phys_.particle_radius / nu_phys},

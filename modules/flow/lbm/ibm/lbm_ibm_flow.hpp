@@ -109,6 +109,8 @@ class LbmIbmFlow final : public FlowModel {
   void sample_marker_slip(const double* field);
   void reactions(const ParticleState& s);
   void hand_back_owed_momentum(const ParticleState& s, double* field);
+  /// Before the first DEM step: the lattice run with the markers in rigid-body motion (warmup_viscous_times).
+  void warm_up(const ParticleState& s);
 
   int threads() const { return std::max(1, model_scene_.threads); }
   bool pert_index_wanted() const { return field_interval_ > 0 && p_.boolean("perturbation_output"); }
@@ -135,8 +137,9 @@ class LbmIbmFlow final : public FlowModel {
   double retraction_ = 0;        ///< marker shell retraction used, dx
   double radius_error_dx_ = 0;   ///< expected hydrodynamic radius - Rp at this tau, dx
   int iterations_ = 1;
+  double hand_back_fraction_ = 0.1;
   long long field_interval_ = 0, lattice_steps_ = 0;
-  std::string validation_, correction_ = "total";
+  std::string validation_, correction_ = "per_particle";
   // last state seen (validation, summary)
   std::vector<Eigen::Vector3d> last_x_, last_v_, last_omega_;
   // timing
@@ -145,6 +148,10 @@ class LbmIbmFlow final : public FlowModel {
   std::chrono::steady_clock::time_point last_exit_{};
   bool have_exit_ = false;
   double max_marker_slip_ = 0;
+  // warm-up (warmup_viscous_times): lattice steps, and the relative change of the particles' reactions
+  // over its last tenth (how far from the quasi-steady flow it ended)
+  double warmup_viscous_times_ = 0, warmup_force_change_ = 0;
+  long long warmup_steps_ = 0;
 };
 
 }  // namespace aggflow::lbm::ibm
