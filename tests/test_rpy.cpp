@@ -3,6 +3,7 @@
 // disturbance of the shear against Batchelor & Green (1972), and motions through the overdamped
 // integrator (rigid doublet against the rigid-body solution of the same mobility; the free sphere is
 // in test_overdamped.cpp, run with both mobilities).
+#include "modules/flow/rpy/rpy_flow.hpp"
 #include "modules/flow/rpy/rpy_tensor.hpp"
 #include "support.hpp"
 
@@ -293,6 +294,35 @@ TEST_CASE("rpy: a rigid doublet tumbles with the period of the rigid-body soluti
   CHECK(std::abs(q.z()) > 0.2);
 }
 
+TEST_CASE("rpy: the rigid-motion shielding of a held pair is 5/3 of free draining, of a far pair 1", "[rpy]") {
+  // Two spheres held in the rigid-body motion of the shear, along its extensional axis (1, 0, 1)/sqrt 2:
+  // the strain pulls them apart at gamma-dot r / 2 (free draining: each held with zeta gamma-dot r / 4).
+  // With RPY and the strain coupling the holding force is (1 - A) E r over the relative mobility
+  // 2 (1 - 3/(2r) + 1/r^3) / zeta, A = 5/r^3 - 8/r^5 (Batchelor & Green 1972; r in radii): at contact
+  // 0.625 / 0.75 x 2 = 5/3 of free draining. By symmetry no torque is needed on that axis.
+  auto ratio = [](double r_over_a) {
+    const double h = 0.5 * r_over_a * 1e-6 / std::sqrt(2.0);
+    auto sim = test::make_sim(fmt::format(R"(
+aggregate: {{type: test_points, positions: [{}, 0, {}, {}, 0, {}]}}
+interactions: []
+observables: []
+outputs: []
+fluid: {{shear_rate_1_s: 265.259}}
+flow: {{type: rpy}}
+integrator: {{type: overdamped}}
+run: {{duration_strain: 0, checkpoint_interval_strain: 0}}
+)",
+                                          -h, -h, h, h),
+                              "rpy-shielding");
+    return dynamic_cast<const RpyFlow&>(sim->flow()).rigid_motion_shielding(sim->state());
+  };
+  const double touching = ratio(2.0), far = ratio(200.0);
+  const double A = 5.0 / 8.0 - 8.0 / 32.0, rel = 2.0 * (1.0 - 0.75 + 0.125);
+  WARN("held pair: " << touching << " (analytic " << 2.0 * (1.0 - A) / rel << "), at 200 radii " << far);
+  CHECK(touching == Approx(2.0 * (1.0 - A) / rel).epsilon(1e-9));
+  CHECK(far == Approx(1.0).epsilon(0.01));
+}
+
 TEST_CASE("rpy: an explicit integrator is refused with a clear error", "[rpy]") {
   try {
     test::make_sim(rpy_doublet(1, "{type: rpy}", 0.1), "rpy-explicit", {"integrator.type=semi_implicit"});
@@ -303,7 +333,7 @@ TEST_CASE("rpy: an explicit integrator is refused with a clear error", "[rpy]") 
 }
 
 TEST_CASE("rpy: the validation configs pass", "[rpy]") {
-  for (const char* f : {"rpy-sedimentation-along", "rpy-sedimentation-across", "rpy-doublet-drag"}) {
+  for (const char* f : {"rpy-sedimentation-along", "rpy-sedimentation-across", "rpy-doublet-drag", "rpy-aggregate-shielding"}) {
     LoadOptions opt;
     auto cfg = load_config(std::string(AGGFLOW_SOURCE_DIR) + "/configs/validation/" + f + ".yaml", opt,
                            test::test_registries());

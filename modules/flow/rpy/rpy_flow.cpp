@@ -21,7 +21,10 @@ void RpyFlow::declare(ParamDecl& d) {
             "add the far-field disturbance of the shear by each force-free sphere (stresslet and its Faxen "
             "image; Batchelor & Green 1972)");
   d.string("validation", "none", "validation case written to summary.json")
-      .choices({"none", "sedimentation", "rigid_translation"});
+      .choices({"none", "sedimentation", "rigid_translation", "shielding"});
+  d.real_optional("validation_reference", "1", "reference value of the shielding case: the resolved (lbm_ibm) ratio "
+                                               "of the same particles (summary.json ibm.warmup.shielding_ratio)")
+      .positive();
   d.vector3("validation_direction", Eigen::Vector3d(0.0, 0.0, -1.0), "1",
             "direction of the force (sedimentation) or of the motion (rigid_translation) of the validation case");
   d.real_optional("validation_tolerance", "1", "tolerance of the validation case (default per case)").positive();
@@ -35,6 +38,10 @@ RpyFlow::RpyFlow(const Params& p, const Scene& s)
       validation_(p.str("validation")),
       validation_direction_(p.vec3("validation_direction")) {
   if (p.has("validation_tolerance")) validation_tolerance_ = p.real("validation_tolerance");
+  if (p.has("validation_reference")) validation_reference_ = p.real("validation_reference");
+  if (validation_ == "shielding" && !(validation_reference_ > 0.0))
+    throw ConfigError(p.block + ".validation_reference", "flow 'rpy': validation 'shielding' needs validation_reference, "
+                                                         "the resolved ratio it is compared with (docs/flow.md)");
   if (validation_ != "none" && !(validation_direction_.norm() > 0.0))
     throw ConfigError(p.block + ".validation_direction", "flow 'rpy': validation_direction must not be zero");
   validation_direction_.normalize();
@@ -81,10 +88,44 @@ void RpyFlow::mobility(const ParticleState& s, const std::vector<Eigen::Vector3d
   rpy::apply_mobility(s.x, radius_, mu_, F, T, out.v, out.omega, shear_disturbance_ && shear_rate_ != 0.0 ? &E : nullptr);
 }
 
+double RpyFlow::rigid_motion_shielding(const ParticleState& s) const {
+  // The rigid-body motion of the undisturbed shear about the centroid, v_i = u(x_c) + Omega x (x_i - x_c),
+  // omega_i = Omega = gamma-dot/2 e_y (the motion lbm_ibm's warm-up imposes). The forces and torques
+  // that hold the spheres in it solve M (F, T) = (v - u(x_i) - du_i, omega - Omega - dw_i), with
+  // du, dw the strain disturbance (if shear_disturbance); free draining needs F_i = zeta (v_i - u(x_i)).
+  const std::size_t n = s.size();
+  const Eigen::Vector3d c = s.centroid(), spin(0.0, 0.5 * shear_rate_, 0.0);
+  const double zeta = 6.0 * kPi * mu_ * radius_;
+  std::vector<Eigen::Vector3d> zero(n, Eigen::Vector3d::Zero()), du(n, Eigen::Vector3d::Zero()),
+      dw(n, Eigen::Vector3d::Zero());
+  const Eigen::Matrix3d E = strain_rate();
+  if (shear_disturbance_) rpy::apply_mobility(s.x, radius_, mu_, zero, zero, du, dw, &E);
+  Eigen::VectorXd rhs(6 * n);
+  double free_draining = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d slip = undisturbed_velocity(c) + spin.cross(s.x[i] - c) - undisturbed_velocity(s.x[i]);
+    rhs.segment<3>(6 * i) = slip - du[i];
+    rhs.segment<3>(6 * i + 3) = -dw[i];
+    free_draining += zeta * slip.norm();
+  }
+  const Eigen::VectorXd f = rpy::grand_mobility(s.x, radius_, mu_).ldlt().solve(rhs);
+  double resolved = 0.0;
+  for (std::size_t i = 0; i < n; ++i) resolved += f.segment<3>(6 * i).norm();
+  return resolved / free_draining;
+}
+
 nlohmann::json RpyFlow::validation_result(const ParticleState& s) const {
   const double a = radius_, stokes = 6.0 * kPi * mu_ * a;
   const Eigen::Vector3d d = validation_direction_;
   auto tol = [&](double def) { return validation_tolerance_ > 0.0 ? validation_tolerance_ : def; };
+  if (validation_ == "shielding") {
+    const double value = rigid_motion_shielding(s);
+    return lbm::validation_block("rpy_shielding",
+                                 "forces holding the particles in the rigid-body motion of the shear about their "
+                                 "centroid, summed magnitudes, over free draining; reference: the resolved (LBM+IBM) "
+                                 "ratio (validation_reference)",
+                                 value, validation_reference_, std::abs(value / validation_reference_ - 1.0), tol(0.15));
+  }
   if (s.size() != 2)
     throw ConfigError("flow.validation", fmt::format("flow 'rpy': the validation cases need two spheres, not {}", s.size()));
   const Eigen::Vector3d r = s.x[1] - s.x[0];

@@ -26,6 +26,10 @@ class RpyFlow final : public FlowModel {
 
   /// The imposed rate of strain E and rotation of the undisturbed shear.
   Eigen::Matrix3d strain_rate() const;
+  /// The forces that hold the spheres in the rigid-body motion of the shear about their centroid,
+  /// summed magnitudes, over those of free draining (validation `shielding`; lbm_ibm's warm-up
+  /// reports the resolved value of the same motion).
+  double rigid_motion_shielding(const ParticleState& s) const;
 
  private:
   nlohmann::json validation_result(const ParticleState& s) const;
@@ -34,7 +38,7 @@ class RpyFlow final : public FlowModel {
   bool shear_disturbance_;
   std::string validation_;
   Eigen::Vector3d validation_direction_;
-  double validation_tolerance_ = -1.0;
+  double validation_tolerance_ = -1.0, validation_reference_ = -1.0;
   nlohmann::json validation_json_;
 };
 

@@ -475,10 +475,20 @@ void LbmIbmFlow::warm_up(const ParticleState& s) {
     lbm_->warmup_step();
   }
   lbm_->restart_time();
+  // the resolved forces of the rigid motion over free draining's zeta (v - u(x)), summed magnitudes:
+  // the shielding of the whole aggregate (rpy's validation `shielding` computes the same ratio)
+  double resolved = 0.0, free_draining = 0.0;
+  const double zeta = 6.0 * std::numbers::pi * phys_.fluid_viscosity * phys_.particle_radius;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    resolved += sampled.segment<3>(3 * static_cast<Eigen::Index>(p)).norm() * units.force_to_si(1.0);
+    free_draining += zeta * (drift + spin.cross(s.x[p] - centre) - undisturbed_velocity(s.x[p])).norm();
+  }
+  warmup_shielding_ = free_draining > 0.0 ? resolved / free_draining : 0.0;
   if (log_)
     log_->info("lbm_ibm: warm-up of {} lattice steps ({} viscous times R_agg^2/nu, R_agg = {:.4g} m) with the "
-               "particles in rigid-body motion; the reactions changed by {:.3g} (relative) over its last tenth",
-               warmup_steps_, warmup_viscous_times_, aggregate_radius_, warmup_force_change_);
+               "particles in rigid-body motion; the reactions changed by {:.3g} (relative) over its last tenth and are "
+               "{:.4g} of free draining's (summed magnitudes)",
+               warmup_steps_, warmup_viscous_times_, aggregate_radius_, warmup_force_change_, warmup_shielding_);
 }
 
 void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
@@ -683,7 +693,8 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
   b["max_marker_slip_lattice"] = max_marker_slip_;
   b["warmup"] = {{"viscous_times", warmup_viscous_times_},
                  {"lattice_steps", warmup_steps_},
-                 {"force_change_last_tenth", warmup_force_change_}};
+                 {"force_change_last_tenth", warmup_force_change_},
+                 {"shielding_ratio", warmup_shielding_}};
   // dimensionless numbers of the run
   b["dimensionless"] = {
       {"particle_reynolds_physical", phys_.shear_rate * phys_.particle_radius * phys_.particle_radius / nu_phys},

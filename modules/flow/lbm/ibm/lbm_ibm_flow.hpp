@@ -148,9 +148,10 @@ class LbmIbmFlow final : public FlowModel {
   std::chrono::steady_clock::time_point last_exit_{};
   bool have_exit_ = false;
   double max_marker_slip_ = 0;
-  // warm-up (warmup_viscous_times): lattice steps, and the relative change of the particles' reactions
-  // over its last tenth (how far from the quasi-steady flow it ended)
+  // warm-up (warmup_viscous_times): lattice steps, the relative change of the particles' reactions
+  // over its last tenth (how far from the quasi-steady flow it ended), and their shielding
   double warmup_viscous_times_ = 0, warmup_force_change_ = 0;
+  double warmup_shielding_ = 0;  ///< resolved forces of the rigid motion over free draining's (summed magnitudes)
   long long warmup_steps_ = 0;
 };
 
