@@ -100,3 +100,30 @@ TEST_CASE("ibm: the reduced aggregate config builds and steps (a few lattice ste
   CHECK(j["ibm"]["dimensionless"]["aggregate_reynolds_lattice"].get<double>() < 0.1);
   CHECK(j["ibm"]["dimensionless"]["substeps_per_lattice_step"].get<long long>() == 56);
 }
+
+TEST_CASE("ibm: half-precision storage gives the drag and torque of double to 0.1 %", "[ibm][lbm]") {
+  // precision: half (16-bit scaled deviations, docs/lbm.md "Precision") on the IBM validation cases:
+  // measured 1.2e-4 (drag, chi = 0.25) and 7.5e-4 (torque) from double
+  for (const char* f : {"configs/validation/ibm-drag-chi025.yaml", "configs/validation/ibm-torque.yaml"}) {
+    const std::string csv = "aggregate.path=" + std::string(AGGFLOW_SOURCE_DIR) + "/configs/validation/ibm-sphere.csv";
+    const double d = run_ibm_config(f, {csv})["validation"]["value"].get<double>();
+    const auto h = run_ibm_config(f, {csv, "flow.precision=half"});
+    INFO(f << ": double " << d << ", half " << h["validation"].dump());
+    CHECK(h["validation"]["value"].get<double>() == Approx(d).epsilon(1e-3));
+    CHECK(h["lbm"]["precision"] == "half");
+  }
+}
+
+TEST_CASE("lbm: half precision is refused for the steady-profile validations it cannot pass", "[lbm]") {
+  LoadOptions opt;
+  opt.overrides = {"flow.precision=half"};
+  auto cfg = load_config(std::string(AGGFLOW_SOURCE_DIR) + "/configs/validation/couette.yaml", opt, ibm_registries());
+  auto log = std::make_shared<spdlog::logger>("ibm-test", std::make_shared<spdlog::sinks::null_sink_mt>());
+  Simulation sim(std::move(cfg), ibm_registries(), test::unique_temp_dir("half-couette"), log);
+  try {
+    sim.setup();
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("half") && Catch::Contains("single"));
+  }
+}

@@ -63,3 +63,64 @@ TEST_CASE("lbm: single precision Taylor-Green at u = 1e-5 keeps the decay rate",
   const double expect = a0 * std::exp(-2 * 0.1 * k2 * 100);
   CHECK(std::abs(rms_velocity(*s) / expect - 1) < 5e-3);
 }
+
+namespace {
+/// Decay rate of a Taylor-Green vortex (n x n x 2, tau) over one e-folding time, relative to 2 nu k^2.
+double tg_rate(Precision prec, int n, double tau, double U0) {
+  SolverSpec sp;
+  sp.grid = {n, n, 2};
+  sp.precision = prec;
+  sp.relax.omega = 1.0 / tau;
+  sp.threads = 1;
+  auto s = make_solver(sp);
+  const double nu = (tau - 0.5) / 3.0, k = 2 * 3.141592653589793 / n, rate = 2 * nu * k * k;
+  s->initialize([&](int x, int y, int) { return taylor_green_state(x, y, n, n, U0, nu); });
+  const int T = static_cast<int>(std::ceil(1.0 / rate));
+  DecayFit fit;
+  for (int t = 0; t <= T; ++t) {
+    if (t >= T / 10 && t % std::max(1, T / 20) == 0) fit.add(t, rms_velocity(*s));
+    s->step();
+  }
+  return fit.rate() / rate;
+}
+}  // namespace
+
+TEST_CASE("lbm: half precision: Couette and Taylor-Green against double (table of docs/lbm.md)", "[lbm][.half_table]") {
+  std::printf("| case | double | single | half |\n|---|---|---|---|\n");
+  for (double U : {1e-5, 1e-3}) {
+    auto d = couette_profile(Precision::Double, U, 1500);
+    std::printf("| Couette start-up, U = %g: max |u - u_double| / U | 0 | %.2g | %.2g |\n", U,
+                max_rel_diff(d, couette_profile(Precision::Single, U, 1500), U),
+                max_rel_diff(d, couette_profile(Precision::Half, U, 1500), U));
+  }
+  for (int n : {16, 32, 64})
+    for (double U0 : {1e-5, 1e-3})
+      for (double tau : {0.8, 0.51}) {
+        if (tau < 0.6 && n > 32) continue;
+        std::printf("| Taylor-Green %d^2, tau %g, u0 = %g: rate / 2 nu k^2 - 1 | %.2e | %.2e | %.2e |\n", n, tau, U0,
+                    tg_rate(Precision::Double, n, tau, U0) - 1, tg_rate(Precision::Single, n, tau, U0) - 1,
+                    tg_rate(Precision::Half, n, tau, U0) - 1);
+      }
+}
+
+TEST_CASE("lbm: half precision keeps the Taylor-Green decay and stalls a Couette start-up by per mille", "[lbm]") {
+  // 11 significant bits per deviation (scaled binary16): the decay rate as double to 1e-3 (measured
+  // 1.6e-4 and 4e-5 from double at 32^2), but a start-up from rest stalls short of the steady profile
+  // (measured 4e-3 of U after 1500 steps, single 2.6e-6; docs/lbm.md "Precision")
+  for (double U0 : {1e-5, 1e-3})
+    CHECK(tg_rate(Precision::Half, 32, 0.8, U0) == Approx(tg_rate(Precision::Double, 32, 0.8, U0)).epsilon(1e-3));
+  const double U = 1e-3;
+  auto d = couette_profile(Precision::Double, U, 1500);
+  const double e_half = max_rel_diff(d, couette_profile(Precision::Half, U, 1500), U);
+  const double e_single = max_rel_diff(d, couette_profile(Precision::Single, U, 1500), U);
+  INFO("Couette start-up: half " << e_half << ", single " << e_single);
+  CHECK(e_half < 1e-2);
+  CHECK(e_half > 100 * e_single);
+  // and half the memory of single
+  SolverSpec sp;
+  sp.grid = {8, 8, 8};
+  sp.precision = Precision::Half;
+  const auto h = make_solver(sp);
+  sp.precision = Precision::Single;
+  CHECK(2 * h->bytes() == make_solver(sp)->bytes());
+}

@@ -1,7 +1,7 @@
 // bench_lbm: MLUPS of the D3Q19 lattice sweep next to a memory-bandwidth bound measured in the same
 // run (docs/benchmarks-lbm.md).
 //
-//   bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single] [--collision eggels_somers]
+//   bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single,half] [--collision eggels_somers]
 //             [--min-time 0.5] [--no-aa] [--json FILE]
 //
 // Bound: B_copy / (2 * 19 * sizeof(T)), B_copy the best STREAM-like copy rate (a[i] = b[i], counted
@@ -242,7 +242,7 @@ int main(int argc, char** argv) {
     else if (k == "--json") json_out = next();
     else {
       fmt::print(stderr,
-                 "usage: bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single] [--collision "
+                 "usage: bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single,half] [--collision "
                  "eggels_somers|bgk|trt] [--min-time S] [--no-aa] [--json FILE]\n");
       return k == "--help" || k == "-h" ? 0 : 2;
     }
@@ -283,7 +283,7 @@ int main(int argc, char** argv) {
           solver->initialize([](int, int, int) { return NodeState{}; });
           mlups = time_steps([&] { solver->step(); }, static_cast<long long>(sp.grid.cells()), min_time, steps, th);
         }
-        const double bytes = 2.0 * kQ * (p == "double" ? 8 : 4);
+        const double bytes = 2.0 * kQ * (p == "double" ? 8 : p == "half" ? 2 : 4);
         const double bound = bw[ti] / bytes * 1e-6;
         const double bound_scale = bw_scale[ti] / bytes * 1e-6;
         fmt::print("{:>5} {:>7} {:>9} {:>10} {:>10.1f} {:>10.1f} {:>7.0f}% {:>7.0f}% {:>10.2f} {:>5.0f}%\n", n, th, p,

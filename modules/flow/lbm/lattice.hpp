@@ -8,11 +8,17 @@
 //                 the lattice velocity, so float keeps ~7 significant digits of u even at u ~ 1e-5.
 //   Naive<T>:     f_i itself (f_i ~ w_i); in float a velocity of 1e-5 keeps only ~2 digits. Kept only to
 //                 show the difference (tests/test_lbm_precision.cpp).
-// Kernels always compute with the deviation g in T.
+//   DeviationHalf: g_i in 16 bits (IEEE binary16 bits), scaled by 2^16 so that deviations from
+//                 1e-9 to 0.99 are normal half numbers (11 significant bits); arithmetic in float. The
+//                 scaled-FP16 storage of FluidX3D (Lehmann et al. 2022, "FP16S"): half the bytes of
+//                 float, at a documented cost in accuracy (docs/lbm.md, "Precision").
+// Kernels always compute with the deviation g in value_type; stored_type is what the arrays hold.
 
 #include "modules/flow/lbm/d3q19.hpp"
 
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -28,6 +34,7 @@ struct Grid {
 template <class T>
 struct Deviation {
   using value_type = T;
+  using stored_type = T;
   static constexpr bool deviation = true;
   [[gnu::always_inline]] static T load(T s, int /*i*/) { return s; }
   [[gnu::always_inline]] static T store(T g, int /*i*/) { return g; }
@@ -36,9 +43,37 @@ struct Deviation {
 template <class T>
 struct Naive {
   using value_type = T;
+  using stored_type = T;
   static constexpr bool deviation = false;
   [[gnu::always_inline]] static T load(T s, int i) { return s - static_cast<T>(kW[i]); }
   [[gnu::always_inline]] static T store(T g, int i) { return g + static_cast<T>(kW[i]); }
+};
+
+struct DeviationHalf {
+  using value_type = float;
+  using stored_type = std::uint16_t;  // IEEE binary16 bits of g * 2^16
+  static constexpr bool deviation = true;
+  // The conversions are integer and float operations that vectorize (GCC 12 does not vectorize
+  // _Float16 without AVX512-FP16). The scale 2^16 is folded into the exponent bias: a stored exponent
+  // e means 2^(e - 15 - 16), i.e. float exponent e + 96; subnormals are mantissa x 2^-40 (|g| below
+  // 2^-30 ~ 9e-10, down to 9e-13: the O(u^2) terms at u ~ 1e-5 live there). Rounding to nearest even;
+  // overflow gives inf, NaN stays NaN (the lattice's NaN check sees it).
+  [[gnu::always_inline]] static float load(std::uint16_t h, int /*i*/) {
+    const std::uint32_t mag = h & 0x7fffu, sign = static_cast<std::uint32_t>(h & 0x8000u) << 16;
+    std::uint32_t bits = (mag + (96u << 10)) << 13;                                    // normal
+    bits = mag >= 0x7c00u ? ((mag + (112u << 10)) << 13) | 0x7f800000u : bits;         // inf, NaN
+    bits = mag < 0x0400u ? std::bit_cast<std::uint32_t>(static_cast<float>(mag) * 0x1p-40f) : bits;  // subnormal, 0
+    return std::bit_cast<float>(sign | bits);
+  }
+  [[gnu::always_inline]] static std::uint16_t store(float g, int /*i*/) {
+    const std::uint32_t b = std::bit_cast<std::uint32_t>(g), mag = b & 0x7fffffffu;
+    std::uint32_t h = (mag - (96u << 23) + 0x0fffu + ((mag >> 13) & 1u)) >> 13;         // normal: rebias, round even
+    h = mag >= (97u << 23) && h > 0x7bffu ? 0x7c00u : h;                                // overflow: inf
+    const float sub = std::bit_cast<float>(mag) * 0x1p40f + 0.5f;                       // subnormal: mantissa
+    h = mag < (97u << 23) ? static_cast<std::uint32_t>(sub) : h;
+    h = mag > 0x7f800000u ? 0x7e00u : h;                                                // NaN
+    return static_cast<std::uint16_t>(((b >> 16) & 0x8000u) | h);
+  }
 };
 
 /// 64-byte aligned array that is first touched by the OpenMP threads that will use it.
@@ -69,7 +104,8 @@ class AlignedArray {
 template <class Storage>
 class Populations {
  public:
-  using T = typename Storage::value_type;
+  using T = typename Storage::stored_type;
+  using V = typename Storage::value_type;
   explicit Populations(const Grid& g) : grid_(g), a_(kQ * g.cells()), b_(kQ * g.cells()) {}
   const Grid& grid() const { return grid_; }
   T* src() { return cur_ ? b_.data() : a_.data(); }
@@ -78,7 +114,7 @@ class Populations {
   void swap() { cur_ = !cur_; }
   /// The deviation g_i of the current (post-streaming) populations at a cell, as double.
   double g(int i, std::size_t cell) const { return static_cast<double>(Storage::load(src()[i * grid_.cells() + cell], i)); }
-  void set_g(int i, std::size_t cell, double v) { src()[i * grid_.cells() + cell] = Storage::store(static_cast<T>(v), i); }
+  void set_g(int i, std::size_t cell, double v) { src()[i * grid_.cells() + cell] = Storage::store(static_cast<V>(v), i); }
   std::size_t bytes() const { return 2 * kQ * grid_.cells() * sizeof(T); }
 
  private:

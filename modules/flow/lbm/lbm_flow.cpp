@@ -48,8 +48,9 @@ void LbmFlow::declare(ParamDecl& d) {
       .choices_from([] { return collision_operators().names(); });
   d.real("trt_magic", 3.0 / 16.0, "1", "TRT magic parameter Lambda (3/16: half-way walls exact for Poiseuille)").positive();
   d.string("precision", "double", "population storage: double, single (deviation from the rest weights), "
-                                  "single_naive (f itself, only to show why not)")
-      .choices({"double", "single", "single_naive"});
+                                  "half (the deviation in 16 bits, scaled; arithmetic in single; docs/lbm.md for "
+                                  "its accuracy), single_naive (f itself, only to show why not)")
+      .choices({"double", "single", "half", "single_naive"});
   d.string("boundary", "walls", "z boundaries: walls (moving walls at +-U = +-gamma-dot H/2), stress (shear stress "
                                 "imposed as a force in the boundary layers, free-slip planes), periodic (a plugin may "
                                 "register another)")
@@ -152,6 +153,22 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
     throw NumericalError(fmt::format("lbm: Mach = {:.4g} is above the bound mach_max = {:.4g} (flow.mach_max); decrease "
                                      "the lattice step (tau) or the velocities",
                                      units_.mach, mach_max));
+  // Half storage keeps 11 significant bits of each deviation: a flow that has to build up from rest
+  // in small increments per step stalls short of its steady state (measured: the Couette and
+  // Poiseuille start-ups 2.8 % and 4.1 % off; docs/lbm.md, "Precision").
+  if (p_.str("precision") == "half") {
+    if (validation_ == "couette" || validation_ == "poiseuille")
+      throw ConfigError(p_.item("precision")->mark.str(),
+                        fmt::format("lbm: precision 'half' cannot pass the {} validation: its steady profile is "
+                                    "reached in increments below half's 11 significant bits (measured error {} "
+                                    "against a tolerance of {:g}); use precision 'single' or 'double' (docs/lbm.md)",
+                                    validation_, validation_ == "couette" ? "2.8 %" : "4.1 %",
+                                    validation_ == "couette" ? 1e-10 : 1e-6));
+    if (p_.str("initial") == "rest" && log_)
+      log_->warn("lbm: precision 'half' with initial 'rest': a flow that builds up from rest stalls a few per cent "
+                 "short of its steady state (Couette start-up 2.8 %, Poiseuille 4.1 %; the IBM drag and torque "
+                 "cases within 0.1 % of double; docs/lbm.md, \"Precision\"); use 'single' where that matters");
+  }
   // solver
   SolverSpec spec;
   spec.grid = grid;

@@ -11,7 +11,8 @@ Precision parse_precision(const std::string& s) {
   if (s == "double") return Precision::Double;
   if (s == "single") return Precision::Single;
   if (s == "single_naive") return Precision::SingleNaive;
-  throw Error("lbm: unknown precision '" + s + "' (double, single, single_naive)");
+  if (s == "half") return Precision::Half;
+  throw Error("lbm: unknown precision '" + s + "' (double, single, single_naive, half)");
 }
 
 const char* to_string(Precision p) {
@@ -19,6 +20,7 @@ const char* to_string(Precision p) {
     case Precision::Double: return "double";
     case Precision::Single: return "single";
     case Precision::SingleNaive: return "single_naive";
+    case Precision::Half: return "half";
   }
   return "?";
 }

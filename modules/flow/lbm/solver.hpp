@@ -1,6 +1,6 @@
 #pragma once
 // The lattice solver (docs/lbm.md): one virtual call per lattice step into a kernel templated on the
-// storage (double, float as deviation, float naive) and the collision operator (solver_kernel.hpp);
+// storage (double, float as deviation, float naive, 16-bit half as scaled deviation) and the collision operator (solver_kernel.hpp);
 // the operator and the z boundary are chosen by name from the tables of lattice_registry.hpp. Fused
 // collide-and-stream over two lattices (push: read the cell, collide, write each population to its
 // neighbour), OpenMP over the (z, y) rows. Everything here is in lattice units (dx = dt = rho0 = 1).
@@ -23,7 +23,7 @@
 
 namespace aggflow::lbm {
 
-enum class Precision { Double, Single, SingleNaive };
+enum class Precision { Double, Single, SingleNaive, Half };
 Precision parse_precision(const std::string& s);
 const char* to_string(Precision p);
 

@@ -2,7 +2,7 @@
 // The lattice kernel (docs/lbm.md): Solver<Storage, Op>, the LatticeSolver of one storage policy
 // (lattice.hpp) and one collision operator (collision.hpp), and add_collision<Op>, which registers an
 // operator under a name (lattice_registry.hpp). Include it only to register an operator: each
-// operator compiles its own kernels (three storages, each with SSE2, AVX2 and AVX-512 variants of
+// operator compiles its own kernels (four storages, each with SSE2, AVX2 and AVX-512 variants of
 // the row loop); the operator's call is inlined into the cell loop, so the only virtual call is
 // LatticeSolver::step, once per lattice step.
 //
@@ -37,7 +37,8 @@ constexpr std::size_t kParallelMinCells = 32768;
 
 template <class S, template <class> class Op>
 class Solver final : public LatticeSolver {
-  using T = typename S::value_type;
+  using T = typename S::value_type;    // arithmetic
+  using P = typename S::stored_type;   // storage (T, or 16 bits for half)
 
  public:
   explicit Solver(const SolverSpec& spec) : LatticeSolver(spec), pop_(spec.grid), op_(spec.relax) {
@@ -45,8 +46,8 @@ class Solver final : public LatticeSolver {
     parallel_ = threads_ > 1 && spec.grid.cells() >= detail::kParallelMinCells;
     // first touch by the threads that will use the rows
     const std::size_t n = spec.grid.cells();
-    T* a = pop_.src();
-    T* b = pop_.dst();
+    P* a = pop_.src();
+    P* b = pop_.dst();
 #pragma omp parallel for num_threads(threads_) if (parallel_) schedule(static)
     for (long long c = 0; c < static_cast<long long>(n); ++c)
       #pragma GCC unroll 19
@@ -66,7 +67,7 @@ class Solver final : public LatticeSolver {
   }
 
   void save(const StateArchive::Scope& a) const override {
-    const std::size_t n = kQ * spec_.grid.cells() * sizeof(T);
+    const std::size_t n = kQ * spec_.grid.cells() * sizeof(P);
     const auto* b = reinterpret_cast<const std::uint8_t*>(pop_.src());
     a.put_bytes("populations", std::vector<std::uint8_t>(b, b + n));
     a.put_int("steps", steps_);
@@ -74,7 +75,7 @@ class Solver final : public LatticeSolver {
   }
 
   void restore(const StateArchive::Scope& a) override {
-    const std::size_t n = kQ * spec_.grid.cells() * sizeof(T);
+    const std::size_t n = kQ * spec_.grid.cells() * sizeof(P);
     const auto& b = a.bytes("populations", n);
     const auto& f = a.doubles("force_field");
     if (!f.empty() && f.size() != 3 * spec_.grid.cells())
@@ -178,7 +179,7 @@ class Solver final : public LatticeSolver {
  private:
   /// One cell: load, collide, stream. `Wrap`: x neighbours may wrap around (first/last column).
   template <bool Wrap, bool Field>
-  [[gnu::always_inline]] inline void cell(const T* __restrict src, T* __restrict dst, std::size_t n, std::size_t c, int x, int nx,
+  [[gnu::always_inline]] inline void cell(const P* __restrict src, P* __restrict dst, std::size_t n, std::size_t c, int x, int nx,
                    const std::ptrdiff_t* off, const int* dx, const T* corr, T fx, T fy, T fz,
                    const double* __restrict fld) const {
     T g[kQ];
@@ -200,21 +201,21 @@ class Solver final : public LatticeSolver {
 
   /// The columns 1 .. nx-2 of one row (no x wrap): a SIMD loop over x.
   template <bool Field>
-  [[gnu::always_inline]] inline void interior_body(const T* __restrict src, T* __restrict dst, std::size_t n,
+  [[gnu::always_inline]] inline void interior_body(const P* __restrict src, P* __restrict dst, std::size_t n,
                                                    std::size_t row, int nx, const std::ptrdiff_t* off, const int* dx,
                                                    const T* corr, T fx, T fy, T fz, const double* __restrict fld) const {
 #pragma omp simd
     for (int x = 1; x < nx - 1; ++x) cell<false, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld);
   }
   template <bool Field>
-  void interior(const T* __restrict src, T* __restrict dst, std::size_t n, std::size_t row, int nx,
+  void interior(const P* __restrict src, P* __restrict dst, std::size_t n, std::size_t row, int nx,
                 const std::ptrdiff_t* off, const int* dx, const T* corr, T fx, T fy, T fz,
                 const double* __restrict fld) const {
     interior_body<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
   }
   /// The same compiled for AVX2 + FMA, chosen at run time when the CPU has them.
   template <bool Field>
-  __attribute__((target("avx2,fma"))) void interior_avx2(const T* __restrict src, T* __restrict dst, std::size_t n,
+  __attribute__((target("avx2,fma"))) void interior_avx2(const P* __restrict src, P* __restrict dst, std::size_t n,
                                                         std::size_t row, int nx, const std::ptrdiff_t* off,
                                                         const int* dx, const T* corr, T fx, T fy, T fz,
                                                         const double* __restrict fld) const {
@@ -224,7 +225,7 @@ class Solver final : public LatticeSolver {
   /// And for AVX-512 (512-bit vectors).
   template <bool Field>
   __attribute__((target("avx512f,avx512vl,avx512dq,avx2,fma,prefer-vector-width=512"))) void interior_avx512(
-      const T* __restrict src, T* __restrict dst, std::size_t n, std::size_t row, int nx, const std::ptrdiff_t* off,
+      const P* __restrict src, P* __restrict dst, std::size_t n, std::size_t row, int nx, const std::ptrdiff_t* off,
       const int* dx, const T* corr, T fx, T fy, T fz, const double* __restrict fld) const {
     interior_body<Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
   }
@@ -233,8 +234,8 @@ class Solver final : public LatticeSolver {
   void run() {
     const Grid g = spec_.grid;
     const std::size_t n = g.cells();
-    const T* __restrict src = pop_.src();
-    T* __restrict dst = pop_.dst();
+    const P* __restrict src = pop_.src();
+    P* __restrict dst = pop_.dst();
     const double* fld = field_.empty() ? nullptr : field_.data();
     const BoundarySpec& bs = spec_.boundary;
     const LatticeBoundary& boundary = *boundary_;
@@ -301,6 +302,7 @@ std::unique_ptr<LatticeSolver> make_solver_with(const SolverSpec& spec) {
     case Precision::Double: return std::make_unique<Solver<Deviation<double>, Op>>(spec);
     case Precision::Single: return std::make_unique<Solver<Deviation<float>, Op>>(spec);
     case Precision::SingleNaive: return std::make_unique<Solver<Naive<float>, Op>>(spec);
+    case Precision::Half: return std::make_unique<Solver<DeviationHalf, Op>>(spec);
   }
   throw Error("lbm: bad precision");
 }
