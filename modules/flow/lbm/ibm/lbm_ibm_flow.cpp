@@ -562,6 +562,7 @@ void LbmIbmFlow::save(const StateArchive::Scope& a) const {
   a.put("owed_momentum", owed_momentum_);
   a.put("owed_angular_momentum", owed_angular_momentum_);
   a.put("diagnostics", std::vector<double>{have_held_ ? 1.0 : 0.0, static_cast<double>(lattice_steps_), max_marker_slip_});
+  a.put("warmup", std::vector<double>{warmup_force_change_, warmup_shielding_});  // the summary's, after a resume
   // wall clock: kept for the summary's cost split, not part of the physics
   a.put("timing", std::vector<double>{t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
   std::vector<double> force(3 * markers_.size());
@@ -595,6 +596,10 @@ void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   have_held_ = diagnostics[0] != 0.0;
   lattice_steps_ = static_cast<long long>(diagnostics[1]);
   max_marker_slip_ = diagnostics[2];
+  if (a.has("warmup")) {  // absent in checkpoints written before the warm-up existed
+    const auto& w = a.doubles("warmup", 2);
+    warmup_force_change_ = w[0], warmup_shielding_ = w[1];
+  }
   t_lattice_ = timing[0], t_ibm_ = timing[1], t_dem_ = timing[2];
   dem_intervals_ = static_cast<long long>(timing[3]);
   for (std::size_t k = 0; k < markers_.size(); ++k)
