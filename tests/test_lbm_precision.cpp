@@ -2,6 +2,7 @@
 // 1e-5; naive single precision (storing f itself) does not (docs/lbm.md).
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/validation.hpp"
+#include "tests/lbm_taylor_green_support.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -65,23 +66,9 @@ TEST_CASE("lbm: single precision Taylor-Green at u = 1e-5 keeps the decay rate",
 }
 
 namespace {
-/// Decay rate of a Taylor-Green vortex (n x n x 2, tau) over one e-folding time, relative to 2 nu k^2.
+/// Decay rate over 2 nu k^2 (eggels_somers, the default operator).
 double tg_rate(Precision prec, int n, double tau, double U0) {
-  SolverSpec sp;
-  sp.grid = {n, n, 2};
-  sp.precision = prec;
-  sp.relax.omega = 1.0 / tau;
-  sp.threads = 1;
-  auto s = make_solver(sp);
-  const double nu = (tau - 0.5) / 3.0, k = 2 * 3.141592653589793 / n, rate = 2 * nu * k * k;
-  s->initialize([&](int x, int y, int) { return taylor_green_state(x, y, n, n, U0, nu); });
-  const int T = static_cast<int>(std::ceil(1.0 / rate));
-  DecayFit fit;
-  for (int t = 0; t <= T; ++t) {
-    if (t >= T / 10 && t % std::max(1, T / 20) == 0) fit.add(t, rms_velocity(*s));
-    s->step();
-  }
-  return fit.rate() / rate;
+  return 1.0 + aggflow::lbm::test::tg_rate_error(n, "eggels_somers", tau, prec, U0);
 }
 }  // namespace
 
