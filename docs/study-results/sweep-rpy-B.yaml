@@ -10,6 +10,10 @@ description: "study grid with RPY, part B: (Ff/p)max 1e-11 N with (Fn)max 1e-9 a
 base: ../../configs/reference-overdamped.yaml
 set:
   flow.type: rpy
+  # A larger GMRES subspace for these stiff rows: on aggregate 1 at F*n = F*t = 100 over strain 2,
+  # 4.4 s instead of 21.4 s (1064 internal steps instead of 7590, 176 Newton failures instead of
+  # 2680); on the reference case (F*n = 10, F*t = 0.1) it costs 1.75x, so it is not the default.
+  integrator.krylov_dim: 30
   run.duration_strain: 150
   run.until_steady: true
   observables[0].stop_on_breakage: true
