@@ -3,10 +3,11 @@
 # (Fn)max = 1e-11 N, (Ft)max = 1e-9 N, part D), costs about 100 times more per unit strain than the
 # others: its stiff springs on weak normal bonds load and are removed over and over (stick-slip at
 # bond_gap_m). Parts A-C are the other 260 cases exactly as in configs/sweep-study-rpy.yaml; part D
-# runs the ten F*n = 1, F*t = 100 cases to breakage or one revolution.
+# runs the ten F*n = 1, F*t = 100 cases to breakage or one revolution with free draining; with RPY
+# (this file) to the steady state.
 #
 #   build/aggflow sweep docs/study-results/sweep-rpy-D.yaml --out runs/rpy-D --jobs 2
-description: "study grid with RPY, part D: F*n = 1, F*t = 100, to breakage or one revolution"
+description: "study grid with RPY, part D: F*n = 1, F*t = 100, to breakage or the steady state"
 base: ../../configs/reference-overdamped.yaml
 set:
   flow.type: rpy
@@ -14,7 +15,7 @@ set:
   # 4.4 s instead of 21.4 s (1064 internal steps instead of 7590, 176 Newton failures instead of
   # 2680); on the reference case (F*n = 10, F*t = 0.1) it costs 1.75x, so it is not the default.
   integrator.krylov_dim: 30
-  run.duration_strain: 12.566370614359172
+  run.duration_strain: 150   # with RPY one revolution costs 7-150 s here (free draining: 15-360 s), so to steady state
   run.until_steady: true
   observables[0].stop_on_breakage: true
 axes:
