@@ -395,8 +395,11 @@ TEST_CASE("ibm: the fluid feels a held pair only with the per-particle hand-back
   const double own = held_pair_tension_ratio("per_particle");
   WARN("held pair along the extensional axis: tension / free-draining tension, total " << total << ", per_particle "
                                                                                          << own << ", RPY 1.67");
-  CHECK(own == Approx(1.67).epsilon(0.4));  // 2.19 measured
-  CHECK(total > 2.5 * own);                 // 7.43 measured
+  // RPY is a lower bound of the resolved value (lubrication only adds), up to the IBM's own
+  // resolution error at Rp = 2 dx (a few per cent on drag): at least 0.9 x 1.67; and of its order.
+  CHECK(own > 0.9 * 1.67);  // 2.19 measured
+  CHECK(own < 2.0 * 1.67);
+  CHECK(total > 2.5 * own);  // 7.43 measured
   // the low-pass of the hand-back (hand_back_fraction, default 0.1) passes the steady force in full
   CHECK(own == Approx(held_pair_tension_ratio("per_particle", 1.0)).epsilon(0.01));
 }

@@ -92,7 +92,7 @@ TEST_CASE("lbm: half precision: Couette and Taylor-Green against double (table o
 
 TEST_CASE("lbm: half precision keeps the Taylor-Green decay and stalls a Couette start-up by per mille", "[lbm]") {
   // 11 significant bits per deviation (scaled binary16): the decay rate as double to 1e-3 (measured
-  // 1.6e-4 and 4e-5 from double at 32^2), but a start-up from rest stalls short of the steady profile
+  // 1.8e-4 and 4e-5 from double at 32^2), but a start-up from rest stalls short of the steady profile
   // (measured 4e-3 of U after 1500 steps, single 2.6e-6; docs/lbm.md "Precision")
   for (double U0 : {1e-5, 1e-3})
     CHECK(tg_rate(Precision::Half, 32, 0.8, U0) == Approx(tg_rate(Precision::Double, 32, 0.8, U0)).epsilon(1e-3));

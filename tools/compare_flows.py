@@ -25,9 +25,14 @@ import os
 import statistics
 
 
+def case_summary(path, r):
+    """summary.json of the case of row `r` of results.csv `path`."""
+    return json.load(open(os.path.join(os.path.dirname(path), "cases", r["case"], "summary.json")))
+
+
 def at_revolution(path, r, n):
     """The row `r` of results.csv `path` as it stood at the end of revolution n."""
-    j = json.load(open(os.path.join(os.path.dirname(path), "cases", r["case"], "summary.json")))
+    j = case_summary(path, r)
     rate = j["strain"] / j["simulated_time_s"] if j.get("simulated_time_s") else 0.0
     r = dict(r)
     if r["outcome"] == "broke" and rate > 0 and float(r["breakage_time_s"]) * rate > 4 * math.pi * n:
@@ -39,8 +44,7 @@ def at_revolution(path, r, n):
 
 def revolutions(path, r):
     """<Df> per revolution of the case of row `r` of results.csv `path`."""
-    j = json.load(open(os.path.join(os.path.dirname(path), "cases", r["case"], "summary.json")))
-    return j.get("df_mean_per_revolution") or []
+    return case_summary(path, r).get("df_mean_per_revolution") or []
 
 
 def load(path, ft_scale=1.0, ignore_ffp=False, revolution=None, only=None):

@@ -6,8 +6,8 @@
 # lower bound of the unbounded value (extrapolations in 1/L^p, p = 1..3: 0.48-0.52).
 # RPY gives 0.391 with its strain coupling (the default) and 0.493 without it: the first-reflection
 # stresslets of 50 touching spheres overestimate the shielding by about 20 %. The tolerance of 25 %
-# is that far-field error; it states how far RPY is from the resolved fluid here, not a margin chosen
-# to pass. Run with
+# was set after that measurement: it records the far-field gap (16.8 %), it is not an a-priori bound
+# (docs/flow.md, "Validation"). Run with
 #   aggflow run configs/validation/rpy-aggregate-shielding.yaml --out DIR
 description: RPY validation, shielding of reference aggregate 1 in the rigid-body motion of the shear, against LBM + IBM
 study: {aggregate: 1, ffp_max_N: 1.0e-9, fn_ratio: 1, ft_ratio: 1}

@@ -160,10 +160,10 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
     if (validation_ == "couette" || validation_ == "poiseuille")
       throw ConfigError(p_.item("precision")->mark.str(),
                         fmt::format("lbm: precision 'half' cannot pass the {} validation: its steady profile is "
-                                    "reached in increments below half's 11 significant bits (measured error {} "
-                                    "against a tolerance of {:g}); use precision 'single' or 'double' (docs/lbm.md)",
-                                    validation_, validation_ == "couette" ? "2.8 %" : "4.1 %",
-                                    validation_ == "couette" ? 1e-10 : 1e-6));
+                                    "reached in increments below half's 11 significant bits (measured error {}, "
+                                    "above any tolerance of the case); use precision 'single' or 'double' "
+                                    "(docs/lbm.md)",
+                                    validation_, validation_ == "couette" ? "2.8 %" : "4.1 %"));
     if (p_.str("initial") == "rest" && log_)
       log_->warn("lbm: precision 'half' with initial 'rest': a flow that builds up from rest stalls a few per cent "
                  "short of its steady state (Couette start-up 2.8 %, Poiseuille 4.1 %; the IBM drag and torque "
