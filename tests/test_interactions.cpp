@@ -587,6 +587,209 @@ TEST_CASE("tangential spring: created at contact, removed beyond the bond gap", 
   CHECK(p.xi_s().norm() == 0.0);
 }
 
+// ---- the readings of issue 18 (docs/interactions.md §4.6): form two_spring, signs printed, cap_mode lose
+
+namespace {
+/// The study's springs of a pair row: xi_ij = xi_s - xi_b/2, xi_ji = -xi_s - xi_b/2 (docs/interactions.md eq. 11a).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> source_springs(SpringPair& p) {
+  return {p.xi_s() - 0.5 * p.xi_b(), -p.xi_s() - 0.5 * p.xi_b()};
+}
+const std::map<std::string, ParamValue> kTwoSpring{{"form", std::string("two_spring")}};
+}  // namespace
+
+TEST_CASE("tangential spring, two_spring: sliding 2 k_t and bending k_t/2, as the study's two springs", "[interactions]") {
+  const double kt = 2.5e-4, L = 2.0 * kRp, d_max = 0.02 * 2.0 * kRp;
+  // Pure sliding (j displaced along y): F_j = -k_t (xi_ij - xi_ji) = -2 k_t xi_s.
+  SpringPair p(kTwoSpring);
+  const Eigen::Vector3d t = Eigen::Vector3d::UnitY();
+  p.s.v[1] = 1e-3 * t;
+  for (int k = 0; k < 1000; ++k) p.advance(), p.step();
+  CHECK(p.acc.gamma[1].dot(t) == Approx(-2.0 * kt * p.xi_s().norm()).epsilon(1e-6));  // n tilts by 5e-4 rad
+  CHECK(p.model.tangential_stiffness() == Approx(2.0 * kt));
+  // The torques of the printed T_j = 2Rp k_t n_ij x xi_ij read as restoring (R9), up to the lever r/2Rp.
+  auto [u, w] = source_springs(p);
+  CHECK((p.acc.gamma_rot[1] - L * kt * p.n().cross(u)).norm() < 1e-3 * p.acc.gamma_rot[1].norm());
+  CHECK((p.acc.gamma_rot[0] - L * kt * (-p.n()).cross(w)).norm() < 1e-3 * p.acc.gamma_rot[0].norm());
+  // Pure bending (counter-rotation): the couple (k_t/2) L n x xi_b, half the split law's.
+  SpringPair b(kTwoSpring), bs;
+  for (SpringPair* q : {&b, &bs}) {
+    q->s.omega[0] = 1e2 * Eigen::Vector3d::UnitZ();
+    q->s.omega[1] = -1e2 * Eigen::Vector3d::UnitZ();
+    for (int k = 0; k < 100; ++k) q->step();
+  }
+  CHECK(b.acc.gamma_rot[1].norm() == Approx(0.5 * kt * L * b.xi_b().norm()).epsilon(1e-12));
+  CHECK(b.acc.gamma_rot[1].norm() == Approx(0.5 * bs.acc.gamma_rot[1].norm()).epsilon(1e-12));
+  CHECK(b.acc.gamma[1].norm() < 1e-25);
+  // Caps in pure modes: sliding at 2 k_t d_max (|xi_s| = d_max), bending at |xi_b| = 2 d_max
+  // (yield rotation d_max/Rp, twice the split law's) with the same moment k_t d_max L.
+  SpringPair cs(kTwoSpring), cb(kTwoSpring);
+  cs.s.v[1] = 0.5 * t;  // 5e-10 m per step: 80 steps to the cap
+  cb.s.omega[0] = 1e5 * Eigen::Vector3d::UnitZ();  // xi_b grows by 4e-10 m per step: 200 steps to 2 d_max
+  cb.s.omega[1] = -1e5 * Eigen::Vector3d::UnitZ();
+  for (int k = 0; k < 400; ++k) cs.step(), cb.step();
+  CHECK(cs.acc.gamma[1].norm() == Approx(2.0 * kt * d_max).epsilon(1e-12));
+  CHECK(cs.xi_s().norm() == Approx(d_max).epsilon(1e-12));
+  CHECK(cb.xi_b().norm() == Approx(2.0 * d_max).epsilon(1e-12));
+  CHECK(cb.acc.gamma_rot[1].norm() == Approx(kt * d_max * L).epsilon(1e-12));
+  nlohmann::json j;
+  cs.model.summary(j);
+  CHECK(j["tangential_spring"]["sliding_force_cap_N"].get<double>() == Approx(2.0 * kt * d_max));
+}
+
+TEST_CASE("tangential spring, two_spring: sliding and bending share one budget at the cap", "[interactions]") {
+  // Slide and roll together so that they add in xi_ij and cancel in xi_ji: xi_ij reaches d_max while
+  // neither mode alone is at its pure-mode cap (|xi_s| < d_max, |xi_b| < 2 d_max).
+  const double d_max = 0.02 * 2.0 * kRp;
+  SpringPair p(kTwoSpring);
+  p.s.v[1] = Eigen::Vector3d(0, 0.25, 0);  // sliding along +y
+  // xi_b grows along L (w_j - w_i) x n: w along -z for j gives (-z) x x = -y, so xi_ij = xi_s - xi_b/2 adds.
+  // Per step xi_ij grows by 5e-10 m (capped after 80 steps) and xi_ji by -2.5e-10 m (below d_max at 120).
+  p.s.omega[1] = Eigen::Vector3d(0, 0, -0.25 / (2.0 * kRp));
+  for (int k = 0; k < 120; ++k) p.step();
+  auto [u, w] = source_springs(p);
+  INFO("xi_ij " << u.norm() / d_max << " xi_ji " << w.norm() / d_max << " d_max");
+  CHECK(u.norm() == Approx(d_max).epsilon(1e-12));
+  CHECK(w.norm() < d_max);
+  CHECK(p.xi_s().norm() < d_max);
+  CHECK(p.xi_b().norm() < 2.0 * d_max);
+  // The split law caps each mode separately: its sliding spring is at d_max, its force k_t d_max.
+  SpringPair q;
+  q.s.v[1] = p.s.v[1], q.s.omega[1] = p.s.omega[1];
+  for (int k = 0; k < 120; ++k) q.step();
+  CHECK(q.xi_s().norm() == Approx(d_max).epsilon(1e-12));
+}
+
+TEST_CASE("tangential spring, two_spring: restoring, conserving, unloaded under rigid motion", "[interactions]") {
+  std::mt19937_64 g(13);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (const char* mode : {"slide", "reset", "lose"}) {
+    INFO("cap_mode " << mode);
+    auto over = kTwoSpring;
+    over["cap_mode"] = std::string(mode);
+    // Momentum and angular momentum on a random loaded pair (loads beyond the cap included).
+    SpringPair p(over, random_unit(g));
+    for (int k = 0; k < 30; ++k) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 0.5;
+        p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 3e5;
+      }
+      p.step();
+    }
+    auto [fnet, lnet] = net(p.s, p.acc);
+    const double f = p.acc.gamma[1].norm() + p.acc.gamma_rot[1].norm() / kRp;
+    CHECK(fnet.norm() <= 1e-15 * f);
+    CHECK(lnet.norm() <= 1e-12 * f * kRp);
+    // Rigid rotation of a fresh pair: unloaded.
+    SpringPair r(over, random_unit(g));
+    const Eigen::Vector3d Omega = 1e5 * random_unit(g), xc = 0.5 * (r.s.x[0] + r.s.x[1]);
+    for (int k = 0; k < 500; ++k) {
+      const Eigen::AngleAxisd rot(Omega.norm() * r.clock.dt, Omega.normalized());
+      for (std::size_t a = 0; a < 2; ++a) {
+        r.s.x[a] = xc + rot * (r.s.x[a] - xc);
+        r.s.v[a] = Omega.cross(r.s.x[a] - xc);
+        r.s.omega[a] = Omega;
+      }
+      r.step();
+    }
+    CHECK(r.xi_s().norm() < 1e-20);
+    CHECK(r.xi_b().norm() < 1e-20);
+  }
+  // Power against the energy of the two springs, E = (k_t/2)(|xi_ij|^2 + |xi_ji|^2), below the cap.
+  SpringPair p(kTwoSpring, random_unit(g));
+  for (std::size_t a = 0; a < 2; ++a) {
+    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
+    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
+  }
+  for (int k = 0; k < 5; ++k) p.step();
+  const double kt = 2.5e-4;
+  auto energy = [&] {
+    auto [u, w] = source_springs(p);
+    return 0.5 * kt * (u.squaredNorm() + w.squaredNorm());
+  };
+  p.clock.dt = 1e-13;
+  for (std::size_t a = 0; a < 2; ++a) {
+    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
+    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
+  }
+  const double e0 = energy();
+  p.step();
+  const double power = p.acc.gamma[0].dot(p.s.v[0]) + p.acc.gamma[1].dot(p.s.v[1]) +
+                       p.acc.gamma_rot[0].dot(p.s.omega[0]) + p.acc.gamma_rot[1].dot(p.s.omega[1]);
+  REQUIRE(std::abs(energy() - e0) > 0.0);
+  CHECK(energy() - e0 == Approx(-power * p.clock.dt).epsilon(1e-3));
+}
+
+TEST_CASE("tangential spring, signs printed: the study's eqs. 12-13 as loads on j, anti-restoring", "[interactions]") {
+  auto over = kTwoSpring;
+  over["signs"] = std::string("printed");
+  const double kt = 2.5e-4, L = 2.0 * kRp;
+  std::mt19937_64 g(17);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  SpringPair p(over, random_unit(g));
+  for (int k = 0; k < 5; ++k) {
+    for (std::size_t a = 0; a < 2; ++a) {
+      p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
+      p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
+    }
+    p.step();
+  }
+  // Reproduces eq. R10 on this state: F_j = k_t (xi_ij - xi_ji), T_j = 2Rp k_t n_ji x xi_ji, T_i = 2Rp k_t n_ij x xi_ij.
+  auto [u, w] = source_springs(p);
+  const Eigen::Vector3d n = p.n();
+  CHECK((p.acc.gamma[1] - kt * (u - w)).norm() < 1e-12 * p.acc.gamma[1].norm());
+  CHECK((p.acc.gamma[0] + p.acc.gamma[1]).norm() < 1e-15 * p.acc.gamma[1].norm());
+  CHECK((p.acc.gamma_rot[1] - L * kt * (-n).cross(w)).norm() < 1e-12 * p.acc.gamma_rot[1].norm());
+  CHECK((p.acc.gamma_rot[0] - L * kt * n.cross(u)).norm() < 1e-12 * p.acc.gamma_rot[0].norm());
+  // A tangentially displaced pair is pushed further (negative stiffness), and the pair spins itself
+  // up: the angular momentum residual (2r + 4Rp) k_t xi_s of docs/interactions.md §4.1.
+  SpringPair d(over);
+  const Eigen::Vector3d t = Eigen::Vector3d::UnitY();
+  d.s.v[1] = 1e-3 * t;
+  for (int k = 0; k < 1000; ++k) d.advance(), d.step();
+  CHECK(d.acc.gamma[1].dot(t) == Approx(2.0 * kt * d.xi_s().norm()).epsilon(1e-6));
+  auto [fnet, lnet] = net(d.s, d.acc);
+  const double r = (d.s.x[1] - d.s.x[0]).norm();
+  CHECK(lnet.norm() == Approx((2.0 * r + 2.0 * L) * kt * d.xi_s().norm()).epsilon(1e-9));
+  // Only with the study's springs: with form split it is refused.
+  const auto printed_split = [] { SpringPair q({{"signs", std::string("printed")}}); };
+  CHECK_THROWS_WITH(printed_split(), Catch::Contains("form: two_spring"));
+}
+
+TEST_CASE("tangential spring, cap_mode lose: no springs until the pair separates, then a new one", "[interactions]") {
+  for (const char* form : {"split", "two_spring"}) {
+    INFO("form " << form);
+    SpringPair p({{"cap_mode", std::string("lose")}, {"form", std::string(form)}});
+    const double kt = 2.5e-4;
+    p.s.v[1] = Eigen::Vector3d(0, 0.5, 0);  // 5e-10 m per step: the cap after 80 steps
+    int lost_at = -1;
+    for (int k = 0; k < 200 && lost_at < 0; ++k) {
+      p.step();
+      if (p.row()[spring::kBonded] == spring::kSpringLost) lost_at = k;
+      else CHECK(p.acc.gamma[1].norm() <= 2.0 * kt * 0.04e-6 * (1 + 1e-12));
+    }
+    REQUIRE(lost_at > 0);
+    CHECK(p.acc.gamma[1].norm() == 0.0);
+    CHECK(p.model.bonded() == 0);
+    // Still in contact: no load, however the pair moves.
+    for (int k = 0; k < 50; ++k) p.step();
+    CHECK(p.row()[spring::kBonded] == spring::kSpringLost);
+    CHECK(p.acc.gamma[1].norm() == 0.0);
+    CHECK(p.acc.gamma_rot[0].norm() == 0.0);
+    // Separated beyond the bond gap: the row is cleared; back in contact: a new, unloaded spring.
+    p.s.v[1].setZero();
+    p.s.x[1] += Eigen::Vector3d(0.6e-9, 0, 0);
+    p.step();
+    CHECK(p.row()[spring::kBonded] == 0.0);
+    p.s.x[1] -= Eigen::Vector3d(0.6e-9, 0, 0);
+    p.step();
+    CHECK(p.row()[spring::kBonded] == spring::kSpringOn);
+    CHECK(p.xi_s().norm() == 0.0);
+    p.s.v[1] = Eigen::Vector3d(0, 0.5, 0);
+    p.step();
+    CHECK(p.acc.gamma[1].dot(Eigen::Vector3d::UnitY()) < 0.0);  // restoring again
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // hamaker_exact example plugin (its header-free math; loading the plugin is tested by the kernel's
 // plugin-loader tests)

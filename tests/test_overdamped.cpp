@@ -197,3 +197,30 @@ TEST_CASE("overdamped: cap_mode reset replaces a spring at d_max as the explicit
   CHECK(std::acos(std::min(1.0, p.dot(q))) < 2e-3);
   CHECK(std::acos(std::min(1.0, p.dot(s))) > 0.1);  // 0.24 rad measured
 }
+
+TEST_CASE("overdamped: the two-spring form and cap_mode lose turn a doublet as the explicit scheme does", "[overdamped]") {
+  // The doublet of the slide test (springs at d_max) with the study's two springs (sliding strength
+  // 2 k_t d_max, one budget with bending), and with springs that are lost at d_max (the pair then
+  // turns as two spheres held by the normal bond only).
+  const double strain = 2.0;
+  auto slide = test::make_sim(doublet(0.01, "{type: overdamped}", strain), "od-split");
+  slide->run();
+  const Eigen::Vector3d s = axis(slide->state());
+  for (const std::string reading : {"form=two_spring", "cap_mode=lose"}) {
+    INFO(reading);
+    const std::string set = "interactions[2]." + reading;
+    auto od = test::make_sim(doublet(0.01, "{type: overdamped}", strain), "od-" + reading, {set});
+    const RunResult r = od->run();
+    auto ex = test::make_sim(doublet(0.01, "{type: semi_implicit, position_update: euler}", strain), "ex-" + reading,
+                             {"run.dt_s=3e-9", set});
+    ex->run();
+    const Eigen::Vector3d p = axis(od->state()), q = axis(ex->state());
+    INFO("overdamped " << p.transpose() << ", explicit " << q.transpose() << "; split slide " << s.transpose());
+    CHECK(std::acos(std::min(1.0, p.dot(q))) < 2e-3);
+    CHECK(std::acos(std::min(1.0, p.dot(s))) > 2e-2);
+    if (reading == "cap_mode=lose") {
+      CHECK(r.summary["overdamped"]["springs_lost"].get<long long>() >= 1);
+      CHECK(r.summary["tangential_spring"]["bonded_pairs"].get<long long>() == 0);
+    }
+  }
+}

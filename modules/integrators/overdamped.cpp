@@ -101,16 +101,40 @@ struct Overdamped::Impl {
       CVodeGetNumPrecEvals(cv, &v), npe += v;
     }
   } done;
-  long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0, spring_resets = 0;
-  std::vector<int> root_dir, roots_found;  // cap_mode reset
+  long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0, spring_resets = 0, springs_lost = 0;
+  std::vector<int> root_dir, roots_found;  // cap_mode reset, lose
+  std::vector<char> lost;                   // per slot: cap_mode lose took its springs (until it separates)
 
-  /// cap_mode reset: the springs that reached d_max (CVODE stopped there) become unloaded springs
-  /// anchored at the current configuration; the solver continues from the changed state.
+  /// The event at d_max of the springs `passed` (a mask of spring::apply_caps) of slot q: reset makes
+  /// them unloaded springs anchored at the current configuration, lose removes both and marks the slot.
+  void cap_event(std::size_t q, unsigned passed, double* ys) {
+    if (!passed) return;
+    double* x = ys + 6 * q;
+    Eigen::Map<Eigen::Vector3d> xs(x), xb(x + 3);
+    Eigen::Vector3d u, w, s1, b1;
+    capped_springs(x, u, w);
+    if (st.cap_mode == spring::CapMode::lose) {
+      u.setZero(), w.setZero(), lost[q] = 1, ++springs_lost;
+    } else {
+      if (passed & 1) u.setZero(), ++spring_resets;
+      if (passed & 2) w.setZero(), ++spring_resets;
+    }
+    spring::from_capped(st, u, w, s1, b1);
+    xs = s1, xb = b1;
+  }
+
+  /// The two springs that d_max caps (spring::to_capped) of a slot's six elongations.
+  void capped_springs(const double* x, Eigen::Vector3d& u, Eigen::Vector3d& w) const {
+    spring::to_capped(st, Eigen::Vector3d(x[0], x[1], x[2]), Eigen::Vector3d(x[3], x[4], x[5]), u, w);
+  }
+
+  /// cap_mode reset or lose: the springs that reached d_max (CVODE stopped there) reset or go; the
+  /// solver continues from the changed state.
   void reset_springs(double t) {
     check(CVodeGetRootInfo(mem, roots_found.data()), "CVodeGetRootInfo");
     double* ys = N_VGetArrayPointer(y) + 3 * n;
-    for (std::size_t q = 0; q < 2 * cap; ++q)
-      if (roots_found[q] != 0) ys[3 * q] = ys[3 * q + 1] = ys[3 * q + 2] = 0.0, ++spring_resets;
+    for (std::size_t q = 0; q < cap; ++q)
+      cap_event(q, unsigned(roots_found[2 * q] != 0) | (unsigned(roots_found[2 * q + 1] != 0) << 1), ys);
     done.add(mem);  // CVodeReInit zeroes the counters
     // The rest of the state is smooth: start again from a tenth of the last step, not from CVODE's
     // own estimate (which begins orders of magnitude smaller and costs tens of steps to grow).
@@ -181,13 +205,15 @@ struct Overdamped::Impl {
   /// The state vector of a new table: the positions x, and a slot for each pair of the list within
   /// the margin, with its elongations from `springs_of` (nullptr: none), and free slots for more.
   std::vector<double> compact(const std::vector<Eigen::Vector3d>& x,
-                              const std::function<const double*(std::size_t k)>& springs_of) {
+                              const std::function<const double*(std::size_t k)>& springs_of,
+                              const std::function<bool(std::size_t k)>& lost_of) {
     const auto& pairs = sys->neighbors().pairs();
     std::vector<std::uint32_t> keep;
     for (std::size_t k = 0; k < pairs.size(); ++k)
       if (spring && gap(x, pairs[k]) < st.bond_gap + slot_margin) keep.push_back(static_cast<std::uint32_t>(k));
     cap = spring ? keep.size() + std::max<std::size_t>(16, keep.size() / 2) : 0;  // no springs: positions only
     std::vector<double> yv(size(), 0.0);
+    lost.assign(cap, 0);
     for (std::size_t i = 0; i < n; ++i)
       for (int a = 0; a < 3; ++a) yv[3 * i + a] = x[i][a];
     slot_of.clear();
@@ -195,6 +221,7 @@ struct Overdamped::Impl {
       const std::size_t k = keep[q];
       slot_of.emplace(key(pairs[k].i, pairs[k].j), static_cast<std::uint32_t>(q));
       if (const double* src = springs_of(k)) std::copy(src, src + 6, yv.begin() + static_cast<std::ptrdiff_t>(3 * n + 6 * q));
+      lost[q] = lost_of(k);
     }
     free_slots.clear();
     for (std::size_t q = cap; q-- > keep.size();) free_slots.push_back(static_cast<std::uint32_t>(q));
@@ -208,25 +235,29 @@ struct Overdamped::Impl {
     for (std::size_t i = 0; i < n; ++i) x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
     const std::vector<std::uint32_t> old = pair_slot;
     const std::vector<double> ys(yv + 3 * n, yv + size());
-    const std::vector<double> y0 = compact(x, [&](std::size_t k) -> const double* {
-      return k < old.size() && old[k] != kNoSlot ? ys.data() + 6 * std::size_t(old[k]) : nullptr;
-    });
+    const std::vector<char> old_lost = lost;
+    const auto had = [&](std::size_t k) { return k < old.size() && old[k] != kNoSlot; };
+    const std::vector<double> y0 = compact(
+        x, [&](std::size_t k) -> const double* { return had(k) ? ys.data() + 6 * std::size_t(old[k]) : nullptr; },
+        [&](std::size_t k) { return had(k) && old_lost[old[k]] != 0; });
     start(y0, t0);
   }
 
   /// Restart from the System's committed state (first step, after a checkpoint).
   void restart_from_system(double t0) {
-    const std::vector<double> y0 = compact(sys->state().x, [&](std::size_t k) -> const double* {
-      const double* row = sys->history().row(k) + off;
-      return row[spring::kBonded] != 0.0 ? row + spring::kSlide : nullptr;
-    });
+    const auto row = [&](std::size_t k) { return sys->history().row(k) + off; };
+    const std::vector<double> y0 = compact(
+        sys->state().x,
+        [&](std::size_t k) -> const double* { return row(k)[spring::kBonded] != 0.0 ? row(k) + spring::kSlide : nullptr; },
+        [&](std::size_t k) { return row(k)[spring::kBonded] == spring::kSpringLost; });
     start(y0, t0);
   }
 
   // ---- evaluation ---------------------------------------------------------------------------
   /// Positions and the history of the force evaluation from y: the springs as given, turned into
-  /// nothing (the stored axis is the current one), with the force capped at k_t d_max (the
-  /// spring slides at its cap). False when two solid spheres overlap (no pair law is valid there).
+  /// nothing (the stored axis is the current one), with the springs that d_max caps held at d_max for
+  /// the force (a spring beyond it slides at its cap). False when two solid spheres overlap (no pair
+  /// law is valid there).
   bool unpack(const double* yv) {
     for (std::size_t i = 0; i < n; ++i) trial.x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
     const auto& pairs = sys->neighbors().pairs();
@@ -242,17 +273,20 @@ struct Overdamped::Impl {
         for (std::size_t q = 0; q < spring::kWidth; ++q) row[q] = 0.0;
         continue;
       }
+      if (lost[pair_slot[k]]) {  // cap_mode lose: in contact without springs
+        for (std::size_t q = 0; q < spring::kWidth; ++q) row[q] = 0.0;
+        row[spring::kBonded] = spring::kSpringLost;
+        continue;
+      }
       const double* s = yv + 3 * n + 6 * std::size_t(pair_slot[k]);
       const Eigen::Vector3d nn = d / r;
-      for (int b = 0; b < 2; ++b) {
-        Eigen::Vector3d xi(s[3 * b], s[3 * b + 1], s[3 * b + 2]);
-        xi -= nn * nn.dot(xi);
-        const double m = xi.norm();
-        if (m > d_max) xi *= d_max / m;
-        for (int a = 0; a < 3; ++a) row[spring::kSlide + 3 * b + a] = xi[a];
-      }
-      for (int a = 0; a < 3; ++a) row[spring::kNormal + a] = nn[a];
-      row[spring::kBonded] = 1.0;
+      Eigen::Vector3d xs(s[0], s[1], s[2]), xb(s[3], s[4], s[5]);
+      xs -= nn * nn.dot(xs);
+      xb -= nn * nn.dot(xb);
+      spring::apply_caps(st, spring::CapMode::slide, xs, xb, d_max);
+      for (int a = 0; a < 3; ++a)
+        row[spring::kSlide + a] = xs[a], row[spring::kBend + a] = xb[a], row[spring::kNormal + a] = nn[a];
+      row[spring::kBonded] = spring::kSpringOn;
     }
     return true;
   }
@@ -286,22 +320,27 @@ struct Overdamped::Impl {
       const auto i = pairs[k].i, j = pairs[k].j;
       const double ri = trial.radius[i], rj = trial.radius[j];
       const Eigen::Vector3d d = trial.x[j] - trial.x[i];
-      if (pair_slot[k] == kNoSlot || d.norm() - ri - rj >= st.bond_gap) continue;
+      if (pair_slot[k] == kNoSlot || lost[pair_slot[k]] || d.norm() - ri - rj >= st.bond_gap) continue;
       const std::size_t o = 6 * std::size_t(pair_slot[k]);
       const Eigen::Vector3d xs(ys[o], ys[o + 1], ys[o + 2]), xb(ys[o + 3], ys[o + 4], ys[o + 5]);
       Eigen::Vector3d dxs, dxb;
       spring::rates(trial.x[i], trial.x[j], ri, rj, motion.v[i], motion.v[j], motion.omega[i], motion.omega[j], xs,
                     xb, st, dxs, dxb);
-      // The cap (docs/integrators.md): beyond d_max the spring slips back at the rate
-      // (|xi| - d_max)/tau_slip; its force is k_t d_max there (unpack), as in the explicit scheme.
-      // With cap_mode reset, the elongation passes d_max only until the root function below stops
-      // the solver there (the force stays at its cap meanwhile).
-      auto slip = [&](const Eigen::Vector3d& xi, Eigen::Vector3d& dxi) {
-        const double m = xi.norm();
-        if (m > d_max && !st.cap_reset) dxi -= ((m - d_max) / (tau_slip * m)) * xi;
-      };
-      slip(xs, dxs);
-      slip(xb, dxb);
+      // The cap (docs/integrators.md): beyond d_max a capped spring (spring::to_capped) slips back at
+      // the rate (|xi| - d_max)/tau_slip; its force is that of d_max there (unpack), as in the
+      // explicit scheme. With cap_mode reset or lose, the elongation passes d_max only until the root
+      // function below stops the solver there (the force stays at its cap meanwhile).
+      if (!st.cap_is_event()) {
+        Eigen::Vector3d u, w;
+        spring::to_capped(st, xs, xb, u, w);
+        auto slip = [&](const Eigen::Vector3d& xi) -> Eigen::Vector3d {
+          const double m = xi.norm();
+          return m > d_max ? Eigen::Vector3d(-((m - d_max) / (tau_slip * m)) * xi) : Eigen::Vector3d::Zero();
+        };
+        Eigen::Vector3d ss, sb;
+        spring::from_capped(st, slip(u), slip(w), ss, sb);  // linear: maps the rates too
+        dxs += ss, dxb += sb;
+      }
       for (int a = 0; a < 3; ++a) ds[o + a] = dxs[a], ds[o + 3 + a] = dxb[a];
     }
     return 0;
@@ -384,7 +423,7 @@ struct Overdamped::Impl {
         const double ri = trial.radius[i], rj = trial.radius[j];
         const Eigen::Vector3d d = trial.x[j] - trial.x[i];
         const double r = d.norm();
-        if (pair_slot[k] == kNoSlot || r - ri - rj >= st.bond_gap) continue;
+        if (pair_slot[k] == kNoSlot || lost[pair_slot[k]] || r - ri - rj >= st.bond_gap) continue;
         SlotJac s;
         s.i = i, s.j = j, s.y = nx + 6 * std::size_t(pair_slot[k]), s.o = nx + 6 * bonded.size();
         for (int c = 0; c < 6; ++c) trip.emplace_back(s.o + c, s.o + c, 1.0);
@@ -394,38 +433,50 @@ struct Overdamped::Impl {
         N << 0, -nn.z(), nn.y(), nn.z(), 0, -nn.x(), -nn.y(), nn.x(), 0;  // N w = n x w
         const double ai = r * ri / (ri + rj), aj = r * rj / (ri + rj);
         const double L = st.bending ? st.bending_lever_rel * 0.5 * (ri + rj) : 0.0;
-        // d(force elongation)/d(state elongation): the projection, and the cap's (unpack)
-        Eigen::Matrix3d C[2];
-        for (int b = 0; b < 2; ++b) {
-          const Eigen::Vector3d x0(ys[s.y - nx + 3 * b], ys[s.y - nx + 3 * b + 1], ys[s.y - nx + 3 * b + 2]);
-          const Eigen::Vector3d xi = P * x0;
-          const double mag = xi.norm();
-          C[b] = P;
-          if (mag > d_max) {
-            const Eigen::Vector3d e = xi / mag;
-            C[b] = (d_max / mag) * (Eigen::Matrix3d::Identity() - e * e.transpose()) * P;
+        // d(force elongation)/d(state elongation): the projection, and the cap's (unpack), per
+        // capped spring (spring::to_capped, the matrix B), then in the state's (xi_s, xi_b): B^-1 C B
+        Eigen::Matrix<double, 6, 6> C6 = Eigen::Matrix<double, 6, 6>::Zero(), S6 = C6;
+        {
+          Eigen::Vector3d z0[2];
+          capped_springs(ys + (s.y - nx), z0[0], z0[1]);
+          for (int b = 0; b < 2; ++b) {
+            const Eigen::Vector3d xi = P * z0[b];
+            const double mag = xi.norm();
+            Eigen::Matrix3d Cb = P;
+            if (mag > d_max) {
+              const Eigen::Vector3d e = xi / mag;
+              Cb = (d_max / mag) * (Eigen::Matrix3d::Identity() - e * e.transpose()) * P;
+            }
+            C6.block<3, 3>(3 * b, 3 * b) = Cb;
+            // the slip beyond the cap, -(|xi| - d_max)/(tau |xi|) xi, differentiated (zero below it)
+            if (const double m0 = z0[b].norm(); m0 > d_max && !st.cap_is_event()) {
+              const Eigen::Vector3d e0 = z0[b] / m0;
+              S6.block<3, 3>(3 * b, 3 * b) =
+                  ((1.0 - d_max / m0) * Eigen::Matrix3d::Identity() + (d_max / m0) * e0 * e0.transpose()) / tau_slip;
+            }
           }
-          // the slip beyond the cap, -(|xi| - d_max)/(tau |xi|) xi, differentiated (zero below it)
-          Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-          if (const double m0 = x0.norm(); m0 > d_max && !st.cap_reset) {
-            const Eigen::Vector3d e0 = x0 / m0;
-            S = ((1.0 - d_max / m0) * Eigen::Matrix3d::Identity() + (d_max / m0) * e0 * e0.transpose()) / tau_slip;
+          if (st.form == spring::Form::two_spring) {
+            const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+            Eigen::Matrix<double, 6, 6> B, Bi;
+            B << I, -0.5 * I, -I, -0.5 * I;
+            Bi << 0.5 * I, -0.5 * I, -I, -I;
+            C6 = Bi * C6 * B;
+            S6 = Bi * S6 * B;
           }
-          add(s.o + 3 * b, s.o + 3 * b, S, gamma);
+          add(s.o, s.o, S6, gamma);
         }
         // R: rows (sliding 0-2, bending 3-5) by the velocity (v) or spin (w) of side 0 (i), 1 (j)
         s.Rv[0] = -P, s.Rv[1] = P;
         s.Rw[0].topRows<3>() = ai * N, s.Rw[1].topRows<3>() = aj * N;
         s.Rw[0].bottomRows<3>() = L * N, s.Rw[1].bottomRows<3>() = -L * N;
-        // D: v and w of side 0, 1 by the slot's six elongations (forces -+ k_t xi_s, torques eq. 9, 11)
-        const double kt = st.k_t;
-        s.Dv[0].setZero(), s.Dv[1].setZero(), s.Dw[0].setZero(), s.Dw[1].setZero();
-        s.Dv[0].leftCols<3>() = (kt / drag[i]) * C[0];
-        s.Dv[1].leftCols<3>() = (-kt / drag[j]) * C[0];
-        s.Dw[0].leftCols<3>() = (ai * kt * rot_mobility[i]) * N * C[0];
-        s.Dw[1].leftCols<3>() = (aj * kt * rot_mobility[j]) * N * C[0];
-        s.Dw[0].rightCols<3>() = (kt * L * rot_mobility[i]) * N * C[1];
-        s.Dw[1].rightCols<3>() = (-kt * L * rot_mobility[j]) * N * C[1];
+        // D: v and w of side 0, 1 by the slot's six elongations (the loads' coefficients,
+        // docs/interactions.md eqs. 9, 11, 11b, 11c)
+        const spring::LoadCoefficients lc = spring::load_coefficients(st, ai, aj, ri + rj);
+        const Eigen::Matrix<double, 3, 6> Cs = C6.topRows<3>(), Cb = C6.bottomRows<3>();
+        s.Dv[0] = (-lc.f_s / drag[i]) * Cs;
+        s.Dv[1] = (lc.f_s / drag[j]) * Cs;
+        s.Dw[0] = rot_mobility[i] * N * (lc.ti_s * Cs + (st.bending ? lc.ti_b : 0.0) * Cb);
+        s.Dw[1] = rot_mobility[j] * N * (lc.tj_s * Cs + (st.bending ? lc.tj_b : 0.0) * Cb);
         slots_at[i].push_back(static_cast<std::uint32_t>(bonded.size()));
         slots_at[j].push_back(static_cast<std::uint32_t>(bonded.size()));
         bonded.push_back(s);
@@ -528,13 +579,14 @@ struct Overdamped::Impl {
     double* yv = N_VGetArrayPointer(y);
     double* av = N_VGetArrayPointer(atol);
     std::copy(y0.begin(), y0.end(), yv);
-    // cap_mode reset: a spring that starts at its cap (a committed state taken just as it reached
-    // d_max) is reset now; the root function would not see it cross.
-    if (spring && st.cap_reset)
-      for (std::size_t q = 0; q < 2 * cap; ++q) {
-        double* x = yv + 3 * n + 3 * q;
-        if (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] >= d_max * d_max * (1.0 - 1e-9))
-          x[0] = x[1] = x[2] = 0.0, ++spring_resets;
+    // cap_mode reset or lose: a spring that starts at its cap (a committed state taken just as it
+    // reached d_max) resets or goes now; the root function would not see it cross.
+    if (spring && st.cap_is_event())
+      for (std::size_t q = 0; q < cap; ++q) {
+        Eigen::Vector3d u, w;
+        capped_springs(yv + 3 * n + 6 * q, u, w);
+        const double lim = d_max * d_max * (1.0 - 1e-9);
+        cap_event(q, unsigned(u.squaredNorm() >= lim) | (unsigned(w.squaredNorm() >= lim) << 1), yv + 3 * n);
       }
     // Absolute tolerances in the units that matter: the equilibrium gap for positions, d_max for
     // elongations (a tolerance relative to absolute positions would allow errors of the size of the
@@ -557,7 +609,7 @@ struct Overdamped::Impl {
     if (!ls) throw NumericalError("integrator 'overdamped': SUNLinSol_SPGMR failed");
     check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
     check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
-    if (spring && st.cap_reset && cap > 0) {
+    if (spring && st.cap_is_event() && cap > 0) {
       check(CVodeRootInit(mem, static_cast<int>(2 * cap), &Impl::cv_roots), "CVodeRootInit");
       root_dir.assign(2 * cap, -1);  // g falling through zero: a spring reaching d_max
       check(CVodeSetRootDirection(mem, root_dir.data()), "CVodeSetRootDirection");
@@ -577,14 +629,17 @@ struct Overdamped::Impl {
     return static_cast<Impl*>(ud)->precondition_solve(N_VGetArrayPointer(r), N_VGetArrayPointer(z));
   }
   static void cv_silent(int, const char*, const char*, char*, void*) {}
-  /// cap_mode reset: g = d_max^2 - |xi|^2 for each spring of each slot; CVODE locates where one
-  /// reaches d_max (a free slot holds zero, a removed spring decays: neither reaches it).
+  /// cap_mode reset or lose: g = d_max^2 - |xi|^2 for each capped spring (spring::to_capped) of each
+  /// slot; CVODE locates where one reaches d_max (a free slot holds zero, a removed spring decays:
+  /// neither reaches it).
   static int cv_roots(double, N_Vector yv, double* g, void* ud) {
     const Impl& m = *static_cast<Impl*>(ud);
     const double* ys = N_VGetArrayPointer(yv) + 3 * m.n;
-    for (std::size_t q = 0; q < 2 * m.cap; ++q) {
-      const double* x = ys + 3 * q;
-      g[q] = m.d_max * m.d_max - (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (std::size_t q = 0; q < m.cap; ++q) {
+      Eigen::Vector3d u, w;
+      m.capped_springs(ys + 6 * q, u, w);
+      g[2 * q] = m.d_max * m.d_max - u.squaredNorm();
+      g[2 * q + 1] = m.d_max * m.d_max - w.squaredNorm();
     }
     return 0;
   }
@@ -757,8 +812,12 @@ double Overdamped::advance(System& sys) {
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const auto i = pairs[k].i, j = pairs[k].j;
       double* row = committed.row(k) + m.off;
-      if ((s.x[j] - s.x[i]).norm() - s.radius[i] - s.radius[j] >= m.st.bond_gap)
+      if ((s.x[j] - s.x[i]).norm() - s.radius[i] - s.radius[j] >= m.st.bond_gap) {
         for (std::size_t q = 0; q < spring::kWidth; ++q) row[q] = 0.0;
+        // cap_mode lose: a pair that separated may form springs again when it comes back (the flag
+        // is cleared at the output steps, as the explicit scheme clears it at its steps)
+        if (m.pair_slot[k] != Impl::kNoSlot) m.lost[m.pair_slot[k]] = 0;
+      }
     }
   }
   if (pending_reset >= 0.0) m.reset_springs(pending_reset);
@@ -798,6 +857,7 @@ void Overdamped::summary(nlohmann::json& j) const {
                      {"neighbour_rebuilds_within_steps", m.inner_rebuilds},
                      {"overlap_rejections", m.overlap_rejections},
                      {"spring_resets", m.spring_resets},
+                     {"springs_lost", m.springs_lost},
                      {"preconditioner_pattern_analyses", m.pattern_analyses},
                      {"spring_slots", m.cap},
                      {"last_internal_step_s", m.last_h}};

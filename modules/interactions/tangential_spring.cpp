@@ -1,5 +1,7 @@
 #include "modules/interactions/tangential_spring.hpp"
 
+#include "aggflow/error.hpp"
+
 #include <algorithm>
 
 namespace aggflow::modules {
@@ -19,11 +21,23 @@ void TangentialSpring::declare(ParamDecl& d) {
   d.real("bending_lever_rel", 2.0, "1",
          "lever of the bending spring as a multiple of the radius (2: the rod between the centres, eq. 13)")
       .positive();
+  d.string("form", "split",
+           "the elastic elements of a bond: split (a sliding spring k_t and a bending spring k_t, each capped at "
+           "d_max, so the tangential force never exceeds k_t d_max) or two_spring (the study's two springs xi_ij, xi_ji "
+           "of eq. 11, each capped at d_max: sliding 2 k_t and bending k_t/2, one budget for both; "
+           "docs/interactions.md §4.6)")
+      .choices({"split", "two_spring"});
+  d.string("signs", "conserving",
+           "conserving (restoring loads that balance momentum and angular momentum) or printed (the study's eqs. "
+           "12-13 read as the loads on j: anti-restoring and not conserving, for comparison only; needs form "
+           "two_spring; docs/interactions.md §4.1)")
+      .choices({"conserving", "printed"});
   d.string("cap_mode", "slide",
-           "what a spring does at the critical elongation d_max: slide (it stops elongating and slides at "
-           "(Ft)max = k_t d_max, perfectly plastic) or reset (it is replaced by an unloaded spring anchored at the "
-           "current configuration; docs/interactions.md §4.4)")
-      .choices({"slide", "reset"});
+           "what a spring does at the critical elongation d_max: slide (it stops elongating and slides at its cap, "
+           "perfectly plastic), reset (it is replaced by an unloaded spring anchored at the current configuration) or "
+           "lose (the pair keeps its normal bond but has no springs until it separates beyond bond_gap_m); "
+           "docs/interactions.md §4.4")
+      .choices({"slide", "reset", "lose"});
 }
 
 TangentialSpring::TangentialSpring(const Params& p, const Scene& s) {
@@ -32,14 +46,21 @@ TangentialSpring::TangentialSpring(const Params& p, const Scene& s) {
   st_.bond_gap = p.real("bond_gap_m");
   st_.bending = p.boolean("bending");
   st_.bending_lever_rel = p.real("bending_lever_rel");
-  st_.cap_reset = p.str("cap_mode") == "reset";
+  st_.form = p.str("form") == "two_spring" ? spring::Form::two_spring : spring::Form::split;
+  st_.printed_signs = p.str("signs") == "printed";
+  if (st_.printed_signs && st_.form != spring::Form::two_spring)
+    throw ConfigError(p.item("signs")->mark.str(),
+                      "tangential_spring: signs 'printed' are the study's eqs. 12-13, written for its two springs; "
+                      "it needs form: two_spring (allowed with form split: signs conserving)");
+  const std::string mode = p.str("cap_mode");
+  st_.cap_mode = mode == "reset" ? spring::CapMode::reset : mode == "lose" ? spring::CapMode::lose : spring::CapMode::slide;
   // Stability: the integrators turn tangential_stiffness() into a rotational stiffness with lever
   // 2Rp (modules/integrators). Sliding (lever Rp) and bending (lever L Rp) together act on a
-  // relative rotation with k_t Rp^2 (1 + L^2): report k_t max(1, (1 + L^2)/4) so that the bound
-  // covers both (docs/interactions.md §4.5).
+  // relative rotation with Rp^2 (k_slide + k_bend L^2): report max(k_slide, (k_slide + k_bend L^2)/4)
+  // so that the bound covers both (docs/interactions.md §4.5).
   radius_ = s.physics.particle_radius;
   const double L = st_.bending ? st_.bending_lever_rel : 0.0;
-  stiffness_eq_ = st_.k_t * std::max(1.0, (1.0 + L * L) / 4.0);
+  stiffness_eq_ = std::max(st_.k_slide(), (st_.k_slide() + st_.k_bend() * L * L) / 4.0);
 }
 
 double TangentialSpring::cutoff_gap(double, double) const { return st_.bond_gap; }
@@ -60,11 +81,11 @@ void spring_loop(const ParticleState& s, const PairView& pv, ForceAccumulator& a
     if constexpr (Events) {
       if (change == spring::kFormed) pv.events->push_back({PairEvent::BondFormed, i, j});
       else if (change == spring::kBroken) pv.events->push_back({PairEvent::BondBroken, i, j});
-      else if (change == spring::kCapped) pv.events->push_back({PairEvent::SpringCapped, i, j});
+      else if (change == spring::kCapped || change == spring::kLost) pv.events->push_back({PairEvent::SpringCapped, i, j});
     }
     if (!on) continue;
     ++bonded;
-    capped += change == spring::kCapped;
+    capped += change == spring::kCapped || change == spring::kLost;
     acc.gamma[j] += load.f_j;
     acc.gamma[i] -= load.f_j;
     acc.gamma_rot[i] += load.t_i;
@@ -103,7 +124,11 @@ void TangentialSpring::summary(nlohmann::json& j) const {
       {"bonded_pairs", bonded_},
       {"max_bonded_pairs", max_bonded_},
       {"capped_spring_updates", capped_steps_},
-      {"ft_max_N", st_.k_t * st_.d_max_rel * 2.0 * radius_},  // (Ft)max = k_t d_max at Rp
+      {"ft_max_N", st_.k_t * st_.d_max_rel * 2.0 * radius_},  // (Ft)max = k_t d_max at Rp (nominal, the study's table)
+      // the largest sliding force a bond carries: k_t d_max (split) or 2 k_t d_max (two springs at their caps)
+      {"sliding_force_cap_N", st_.k_slide() * st_.d_max_rel * 2.0 * radius_},
+      {"form", st_.form == spring::Form::two_spring ? "two_spring" : "split"},
+      {"signs", st_.printed_signs ? "printed" : "conserving"},
       {"equivalent_stiffness_N_per_m", stiffness_eq_},
   };
 }

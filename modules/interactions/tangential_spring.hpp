@@ -1,8 +1,9 @@
 #pragma once
 // Tangential springs between bonded particles: a sliding spring against the relative tangential
 // displacement of the contact points and a bending (rolling) spring against the relative rotation,
-// each capped at the critical elongation d_max. The restoring, angular-momentum-conserving reading
-// of Becker & Briesen (2008) derived in docs/interactions.md §3.
+// capped at the critical elongation d_max. The restoring, angular-momentum-conserving reading of
+// Becker & Briesen (2008) and the study's eqs. 11-13 derived in docs/interactions.md §4, with the
+// readings of docs/interactions.md §4.6 (the study's two springs, the printed signs, the cap modes).
 
 #include "aggflow/components.hpp"
 #include "aggflow/params.hpp"
@@ -29,15 +30,35 @@ enum : std::size_t {
   kWidth = 10,
 };
 
+/// Which elastic elements a bonded pair has (docs/interactions.md §4.2, §4.6).
+enum class Form {
+  split,       ///< a sliding spring k_t and a bending spring k_t, each capped at d_max
+  two_spring,  ///< the study's two springs xi_ij, xi_ji (its eq. 11; docs/interactions.md eq. 11a): sliding 2 k_t, bending k_t / 2, caps on each spring
+};
+/// What a spring does at the critical elongation d_max (docs/interactions.md §4.4).
+enum class CapMode { slide, reset, lose };
+
+/// Values of the bonded flag (history column kBonded).
+constexpr double kSpringOn = 1.0;    ///< the springs exist
+constexpr double kSpringLost = 2.0;  ///< `cap_mode: lose`: the pair is in contact but its springs are gone
+
 struct Settings {
   double k_t = 2.5e-4;          ///< N/m
   double d_max_rel = 0.02;      ///< d_max as a fraction of the (mean) particle diameter
   double bond_gap = 1e-9;       ///< a spring exists while the surface gap is below this, m
   bool bending = true;
   double bending_lever_rel = 2.0;  ///< bending lever as a multiple of the (mean) radius
-  /// At d_max a spring slides at its cap (false: perfectly plastic, the default) or is replaced by
-  /// an unloaded one anchored where the particles are (true: `cap_mode: reset`, docs/interactions.md §4.4).
-  bool cap_reset = false;
+  Form form = Form::split;
+  bool printed_signs = false;   ///< `signs: printed` (two_spring only): the study's eqs. 12-13 as loads on j
+  CapMode cap_mode = CapMode::slide;
+
+  /// Stiffness of the sliding mode (force per contact-point slip) and of the bending mode (moment
+  /// per unit bending elongation over the lever): the two-spring energy is
+  /// k_t |xi_s|^2 + (k_t / 4) |xi_b|^2 (docs/interactions.md eq. 11a).
+  double k_slide() const { return form == Form::two_spring ? 2.0 * k_t : k_t; }
+  double k_bend() const { return form == Form::two_spring ? 0.5 * k_t : k_t; }
+  /// The springs reset or are lost at d_max: events the inertia-free integrator locates by root finding.
+  bool cap_is_event() const { return cap_mode != CapMode::slide; }
 };
 
 /// Loads of one pair: force on j (i gets -f_j) and torques on i and j.
@@ -73,17 +94,72 @@ inline bool cap(Eigen::Vector3d& xi, double d) {
   return true;
 }
 
-/// What happens to a spring whose elongation passed d: rescaled onto the cap (slide) or replaced
-/// by an unloaded spring (reset). Returns true when it acted.
-inline bool at_cap(Eigen::Vector3d& xi, double d, bool reset) {
-  if (!reset) return cap(xi, d);
-  if (xi.squaredNorm() <= d * d) return false;
-  xi.setZero();
-  return true;
+/// The springs that d_max caps, from the stored elongations (xi_s, xi_b): `split` caps xi_s and xi_b
+/// themselves; `two_spring` caps the study's springs xi_ij = xi_s - xi_b/2 and xi_ji = -xi_s - xi_b/2
+/// (docs/interactions.md eq. 11a), so that sliding and bending share one budget.
+inline void to_capped(const Settings& st, const Eigen::Vector3d& xs, const Eigen::Vector3d& xb, Eigen::Vector3d& u,
+                      Eigen::Vector3d& w) {
+  if (st.form == Form::split) {
+    u = xs, w = xb;
+  } else {
+    u = xs - 0.5 * xb;
+    w = -xs - 0.5 * xb;
+  }
+}
+/// The inverse of to_capped.
+inline void from_capped(const Settings& st, const Eigen::Vector3d& u, const Eigen::Vector3d& w, Eigen::Vector3d& xs,
+                        Eigen::Vector3d& xb) {
+  if (st.form == Form::split) {
+    xs = u, xb = w;
+  } else {
+    xs = 0.5 * (u - w);
+    xb = -(u + w);
+  }
+}
+
+/// What the cap does to springs whose elongation passed d (docs/interactions.md §4.4): rescaled onto
+/// the cap (slide), the spring that passed replaced by an unloaded one (reset), or both springs gone
+/// (lose; the caller marks the pair). Returns a mask of the springs that passed (1: the first of
+/// to_capped, 2: the second).
+inline unsigned apply_caps(const Settings& st, CapMode mode, Eigen::Vector3d& xs, Eigen::Vector3d& xb, double d) {
+  if (st.form == Form::split && mode == CapMode::slide) return unsigned(cap(xs, d)) | (unsigned(cap(xb, d)) << 1);
+  Eigen::Vector3d u, w;
+  to_capped(st, xs, xb, u, w);
+  const unsigned passed = unsigned(u.squaredNorm() > d * d) | (unsigned(w.squaredNorm() > d * d) << 1);
+  if (!passed) return 0;
+  if (mode == CapMode::slide) {
+    cap(u, d), cap(w, d);
+  } else if (mode == CapMode::reset) {
+    if (passed & 1) u.setZero();
+    if (passed & 2) w.setZero();
+  } else {
+    u.setZero(), w.setZero();
+  }
+  from_capped(st, u, w, xs, xb);
+  return passed;
+}
+
+/// The loads of a pair are linear in its elongations: F_j = f_s xi_s, T_i = n x (ti_s xi_s + ti_b xi_b),
+/// T_j = n x (tj_s xi_s + tj_b xi_b), F_i = -F_j (docs/interactions.md eqs. 9, 11, 11b, 11c).
+struct LoadCoefficients {
+  double f_s, ti_s, tj_s, ti_b, tj_b;
+};
+/// a_i, a_j: the contact point's levers (a_i + a_j = r); rsum = R_i + R_j.
+inline LoadCoefficients load_coefficients(const Settings& st, double a_i, double a_j, double rsum) {
+  const double lever = st.bending_lever_rel * 0.5 * rsum;
+  if (st.printed_signs) {
+    // The study's eqs. 12-13 read as the loads on j (docs/interactions.md eq. 11c): F_j = +k_t (xi_ij - xi_ji),
+    // T_j = 2Rp k_t n_ji x xi_ji, T_i = 2Rp k_t n_ij x xi_ij (lever 2Rp = `bending_lever_rel` R).
+    return {2.0 * st.k_t, lever * st.k_t, lever * st.k_t, -0.5 * lever * st.k_t, 0.5 * lever * st.k_t};
+  }
+  // Restoring (eqs. 9, 11; with two springs 11b): the sliding force through the contact point, the
+  // bending moment a couple.
+  const double ks = st.k_slide(), kb = st.bending ? st.k_bend() * lever : 0.0;
+  return {-ks, a_i * ks, a_j * ks, kb, -kb};
 }
 
 /// What one pair's update did (events and diagnostics).
-enum Change : unsigned { kNone = 0, kFormed = 1, kBroken = 2, kCapped = 4 };
+enum Change : unsigned { kNone = 0, kFormed = 1, kBroken = 2, kCapped = 4, kLost = 8 };
 
 /// One pair (docs/interactions.md eqs. 7-11). `in` is the pair's history row at the start of the
 /// step (kWidth doubles; `out` may be the same row: everything is read before anything is written). With `Advance`, the springs are carried with the pair and incremented over
@@ -112,6 +188,11 @@ template <bool Advance>
       if (change && in[kBonded] != 0.0) *change = kBroken;
       for (std::size_t k = 0; k < kWidth; ++k) out[k] = 0.0;  // separated: the spring is removed
     }
+    return false;
+  }
+  if (in[kBonded] == kSpringLost) {  // cap_mode lose: no springs until the pair separates
+    if constexpr (Advance)
+      for (std::size_t k = 0; k < kWidth; ++k) out[k] = in[k];
     return false;
   }
   if (!Advance && in[kBonded] == 0.0) return false;  // a spring exists only once a step created it
@@ -166,32 +247,41 @@ template <bool Advance>
       s1 += dt * (v_rel - n * n.dot(v_rel));
       // Bending: relative rotation of the two particles about axes normal to n (eq. 8).
       if (st.bending) b1 += (dt * lever_b) * (wj - wi).cross(n);
-      const bool c1 = at_cap(s1, d_max, st.cap_reset);
-      const bool c2 = at_cap(b1, d_max, st.cap_reset);
-      if (change && (c1 || c2)) *change = kCapped;
+      if (apply_caps(st, st.cap_mode, s1, b1, d_max)) {
+        if (st.cap_mode == CapMode::lose) {  // the springs are gone until the pair separates
+          for (std::size_t k = 0; k < kWidth; ++k) out[k] = 0.0;
+          out[kBonded] = kSpringLost;
+          if (change) *change = kLost;
+          return false;
+        }
+        if (change) *change = kCapped;
+      }
     }
     xs = s1;
     xb = b1;
     if constexpr (!Advance) {
       // springs as given: one at its cap is sliding (the diagnostics count it)
       const double lim = d_max * d_max * (1.0 - 1e-9);
-      if (change && (xs.squaredNorm() >= lim || xb.squaredNorm() >= lim)) *change = kCapped;
+      Eigen::Vector3d u, w;
+      to_capped(st, xs, xb, u, w);
+      if (change && (u.squaredNorm() >= lim || w.squaredNorm() >= lim)) *change = kCapped;
     }
   }
   if constexpr (Advance) {
     for (int a = 0; a < 3; ++a) out[kSlide + a] = xs[a], out[kBend + a] = xb[a], out[kNormal + a] = n[a];
-    out[kBonded] = 1.0;
+    out[kBonded] = kSpringOn;
   }
-  // Restoring loads (eqs. 9, 11): F_j = -k_t xi_s, F_i = -F_j; torques of F about the contact point;
-  // the bending moment is a couple (T_i = -T_j), so it adds no force and no net torque.
-  load.f_j = -st.k_t * xs;
-  const Eigen::Vector3d nxs = st.k_t * n.cross(xs);  // n x (-F_j)
-  load.t_i = a_i * nxs;
-  load.t_j = a_j * nxs;
+  // Loads (eqs. 9, 11, 11b; restoring: F_j against xi_s, F_i = -F_j, torques of F about the contact point,
+  // the bending moment a couple that adds no force and no net torque; or the printed eq. 11c).
+  const LoadCoefficients lc = load_coefficients(st, a_i, a_j, rsum);
+  load.f_j = lc.f_s * xs;
+  const Eigen::Vector3d nxs = n.cross(xs);
+  load.t_i = lc.ti_s * nxs;
+  load.t_j = lc.tj_s * nxs;
   if (st.bending) {
-    const Eigen::Vector3d m = (st.k_t * lever_b) * n.cross(xb);
-    load.t_i += m;
-    load.t_j -= m;
+    const Eigen::Vector3d nxb = n.cross(xb);
+    load.t_i += lc.ti_b * nxb;
+    load.t_j += lc.tj_b * nxb;
   }
   return true;
 }
