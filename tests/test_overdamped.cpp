@@ -224,3 +224,18 @@ TEST_CASE("overdamped: the two-spring form and cap_mode lose turn a doublet as t
     }
   }
 }
+
+TEST_CASE("overdamped: a spring event found beyond the output time is taken up again after it", "[overdamped]") {
+  // Regression: a spring that reached d_max after the output time was reset or lost there, and the
+  // solver restarted at that later time; when it lay beyond the next output as well, that output had
+  // no interpolant (CVodeGetDky failed, 17 of 70 cases of sweep-cap-lose.yaml). Now the solver
+  // restarts at the output from its interpolant and finds the event again. This case reached it at
+  // strain 6.76.
+  auto sim = test::make_sim(reference_aggregate(0.01, 7.0), "od-event-beyond-output",
+                            {"study.ffp_max_N=1.0e-9", "study.fn_ratio=1", "neighbors.skin_rel=0.5",
+                             "interactions[2].cap_mode=lose", "run.checkpoint_interval_strain=1"});
+  const RunResult r = sim->run();
+  CHECK(r.summary["status"].get<std::string>() == "completed");
+  CHECK(r.summary["strain"].get<double>() == Approx(7.0).epsilon(1e-9));
+  CHECK(r.summary["overdamped"]["springs_lost"].get<long long>() > 50);
+}

@@ -761,14 +761,16 @@ double Overdamped::advance(System& sys) {
   }
   double t = 0.0;
   CVodeGetCurrentTime(m.mem, &t);
-  bool pending_restart = false;
-  double pending_reset = -1.0;
+  // An event beyond t_out (a spring reaching d_max, a full slot table) is not acted on there: the
+  // solver restarts at t_out from its interpolant and finds it again (a reset or a restart at a time
+  // beyond the next output would leave no interpolant for that output).
+  bool restart_at_output = false;
   while (t < t_out) {
     const int flag = CVode(m.mem, t_out, m.y, &t, CV_ONE_STEP);
     CVodeGetLastStep(m.mem, &m.last_h);
-    if (flag == CV_ROOT_RETURN) {  // a spring reached d_max (cap_mode reset)
+    if (flag == CV_ROOT_RETURN) {  // a spring reached d_max (cap_mode reset, lose)
       if (t < t_out) m.reset_springs(t);
-      else pending_reset = t;  // after the output state is taken from the interpolant
+      else restart_at_output = true;
     }
     if (flag < 0) {
       long nst = 0;
@@ -794,7 +796,7 @@ double Overdamped::advance(System& sys) {
     }
     if (!m.assign_slots(m.trial.x)) {
       if (t < t_out) m.restart_from(yv, t);
-      else pending_restart = true;  // after the output state is taken from this solver
+      else restart_at_output = true;
     }
   }
   // The state at the end of the output step (CVODE's interpolant), its velocities and history.
@@ -820,12 +822,7 @@ double Overdamped::advance(System& sys) {
       }
     }
   }
-  if (pending_reset >= 0.0) m.reset_springs(pending_reset);
-  if (pending_restart) {
-    double tc = t_out;
-    CVodeGetCurrentTime(m.mem, &tc);
-    m.restart_from(N_VGetArrayPointer(m.y), tc);
-  }
+  if (restart_at_output) m.restart_from(yv, t_out);
   sys.commit_with_history(dt, committed);
   return dt;
 }
