@@ -755,6 +755,69 @@ TEST_CASE("tangential spring, signs printed: the study's eqs. 12-13 as loads on 
   CHECK_THROWS_WITH(printed_split(), Catch::Contains("form: two_spring"));
 }
 
+TEST_CASE("tangential spring, lever printed: rigid rotation loads the sliding spring at (r - 2Rp) Omega", "[interactions]") {
+  for (const char* form : {"split", "two_spring"}) {
+    INFO("form " << form);
+    const std::map<std::string, ParamValue> over{{"lever", std::string("printed")}, {"form", std::string(form)}};
+    // Rigid rotation about z (normal to the axis x) at Omega: the printed lever 2Rp lets the material
+    // points at the centres' distance r drift apart at (r - 2Rp) Omega.
+    SpringPair p(over);
+    const double w = 1e5;
+    const Eigen::Vector3d xc = 0.5 * (p.s.x[0] + p.s.x[1]);
+    const int steps = 100;
+    for (int k = 0; k < steps; ++k) {
+      const Eigen::AngleAxisd rot(w * p.clock.dt, Eigen::Vector3d::UnitZ());
+      for (std::size_t a = 0; a < 2; ++a) {
+        p.s.x[a] = xc + rot * (p.s.x[a] - xc);
+        p.s.v[a] = (w * Eigen::Vector3d::UnitZ()).cross(p.s.x[a] - xc);
+        p.s.omega[a] = w * Eigen::Vector3d::UnitZ();
+      }
+      p.step();
+    }
+    const double gap = (p.s.x[1] - p.s.x[0]).norm() - 2.0 * kRp;
+    CHECK(p.xi_s().norm() == Approx(steps * p.clock.dt * gap * w).epsilon(1e-3));
+    CHECK(p.xi_b().norm() < 1e-20);
+    // The loads: momentum balances, angular momentum has the residual (r - 2Rp) n x F_j.
+    auto [fnet, lnet] = net(p.s, p.acc);
+    CHECK(fnet.norm() <= 1e-15 * p.acc.gamma[1].norm());
+    CHECK((lnet - gap * p.n().cross(p.acc.gamma[1])).norm() < 1e-9 * gap * p.acc.gamma[1].norm());
+    // The contact lever leaves the same motion unloaded (the test of §4.2 above, here for the form).
+    SpringPair c({{"form", std::string(form)}});
+    for (int k = 0; k < steps; ++k) {
+      const Eigen::AngleAxisd rot(w * c.clock.dt, Eigen::Vector3d::UnitZ());
+      for (std::size_t a = 0; a < 2; ++a) {
+        c.s.x[a] = xc + rot * (c.s.x[a] - xc);
+        c.s.v[a] = (w * Eigen::Vector3d::UnitZ()).cross(c.s.x[a] - xc);
+        c.s.omega[a] = w * Eigen::Vector3d::UnitZ();
+      }
+      c.step();
+    }
+    CHECK(c.xi_s().norm() < 1e-20);
+  }
+  // Restoring with the printed lever too: the loads do work -dE/dt.
+  std::mt19937_64 g(19);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  SpringPair p({{"lever", std::string("printed")}}, random_unit(g));
+  for (std::size_t a = 0; a < 2; ++a) {
+    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
+    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
+  }
+  for (int k = 0; k < 5; ++k) p.step();
+  const double kt = 2.5e-4;
+  auto energy = [&] { return 0.5 * kt * (p.xi_s().squaredNorm() + p.xi_b().squaredNorm()); };
+  p.clock.dt = 1e-13;
+  for (std::size_t a = 0; a < 2; ++a) {
+    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
+    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
+  }
+  const double e0 = energy();
+  p.step();
+  const double power = p.acc.gamma[0].dot(p.s.v[0]) + p.acc.gamma[1].dot(p.s.v[1]) +
+                       p.acc.gamma_rot[0].dot(p.s.omega[0]) + p.acc.gamma_rot[1].dot(p.s.omega[1]);
+  REQUIRE(std::abs(energy() - e0) > 0.0);
+  CHECK(energy() - e0 == Approx(-power * p.clock.dt).epsilon(1e-3));
+}
+
 TEST_CASE("tangential spring, cap_mode lose: no springs until the pair separates, then a new one", "[interactions]") {
   for (const char* form : {"split", "two_spring"}) {
     INFO("form " << form);

@@ -20,7 +20,8 @@ TEST_CASE("spring rates are the dt -> 0 limit of the explicit spring update", "[
   std::mt19937 g(7);
   spring::Settings st;
   const double R = 1e-6;
-  for (int trial = 0; trial < 20; ++trial) {
+  for (int trial = 0; trial < 40; ++trial) {
+    st.printed_lever = trial >= 20;  // either sliding lever (docs/interactions.md §4.6)
     const Eigen::Vector3d xi = random_vec(g, 3 * R);
     const Eigen::Vector3d n = random_vec(g, 1.0).normalized();
     const Eigen::Vector3d xj = xi + (2 * R + 0.5e-9) * n;
@@ -198,7 +199,8 @@ TEST_CASE("overdamped: cap_mode reset replaces a spring at d_max as the explicit
   CHECK(std::acos(std::min(1.0, p.dot(s))) > 0.1);  // 0.24 rad measured
 }
 
-TEST_CASE("overdamped: the two-spring form and cap_mode lose turn a doublet as the explicit scheme does", "[overdamped]") {
+TEST_CASE("overdamped: the two-spring form, cap_mode lose and the printed lever turn a doublet as the explicit scheme does",
+          "[overdamped]") {
   // The doublet of the slide test (springs at d_max) with the study's two springs (sliding strength
   // 2 k_t d_max, one budget with bending), and with springs that are lost at d_max (the pair then
   // turns as two spheres held by the normal bond only).
@@ -206,7 +208,7 @@ TEST_CASE("overdamped: the two-spring form and cap_mode lose turn a doublet as t
   auto slide = test::make_sim(doublet(0.01, "{type: overdamped}", strain), "od-split");
   slide->run();
   const Eigen::Vector3d s = axis(slide->state());
-  for (const std::string reading : {"form=two_spring", "cap_mode=lose"}) {
+  for (const std::string reading : {"form=two_spring", "cap_mode=lose", "lever=printed"}) {
     INFO(reading);
     const std::string set = "interactions[2]." + reading;
     auto od = test::make_sim(doublet(0.01, "{type: overdamped}", strain), "od-" + reading, {set});
@@ -217,7 +219,7 @@ TEST_CASE("overdamped: the two-spring form and cap_mode lose turn a doublet as t
     const Eigen::Vector3d p = axis(od->state()), q = axis(ex->state());
     INFO("overdamped " << p.transpose() << ", explicit " << q.transpose() << "; split slide " << s.transpose());
     CHECK(std::acos(std::min(1.0, p.dot(q))) < 2e-3);
-    CHECK(std::acos(std::min(1.0, p.dot(s))) > 2e-2);
+    if (reading != "lever=printed") CHECK(std::acos(std::min(1.0, p.dot(s))) > 2e-2);  // (lever: an h = 5e-4 effect)
     if (reading == "cap_mode=lose") {
       CHECK(r.summary["overdamped"]["springs_lost"].get<long long>() >= 1);
       CHECK(r.summary["tangential_spring"]["bonded_pairs"].get<long long>() == 0);

@@ -431,7 +431,8 @@ struct Overdamped::Impl {
         const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - nn * nn.transpose();
         Eigen::Matrix3d N;
         N << 0, -nn.z(), nn.y(), nn.z(), 0, -nn.x(), -nn.y(), nn.x(), 0;  // N w = n x w
-        const double ai = r * ri / (ri + rj), aj = r * rj / (ri + rj);
+        double ai, aj;
+        spring::sliding_levers(st, r / (ri + rj), ri, rj, ai, aj);
         const double L = st.bending ? st.bending_lever_rel * 0.5 * (ri + rj) : 0.0;
         // d(force elongation)/d(state elongation): the projection, and the cap's (unpack), per
         // capped spring (spring::to_capped, the matrix B), then in the state's (xi_s, xi_b): B^-1 C B

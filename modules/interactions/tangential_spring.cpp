@@ -32,6 +32,11 @@ void TangentialSpring::declare(ParamDecl& d) {
            "12-13 read as the loads on j: anti-restoring and not conserving, for comparison only; needs form "
            "two_spring; docs/interactions.md §4.1)")
       .choices({"conserving", "printed"});
+  d.string("lever", "contact",
+           "lever of the sliding spring from the centres: contact (the contact point, a_i + a_j = r: rigid motion "
+           "leaves the spring unloaded, angular momentum is conserved) or printed (the radii, 2Rp in all, as in the "
+           "study's eq. 11: a rigid rotation loads the spring at (r - 2Rp) Omega; docs/interactions.md §4.6)")
+      .choices({"contact", "printed"});
   d.string("cap_mode", "slide",
            "what a spring does at the critical elongation d_max: slide (it stops elongating and slides at its cap, "
            "perfectly plastic), reset (it is replaced by an unloaded spring anchored at the current configuration) or "
@@ -52,6 +57,7 @@ TangentialSpring::TangentialSpring(const Params& p, const Scene& s) {
     throw ConfigError(p.item("signs")->mark.str(),
                       "tangential_spring: signs 'printed' are the study's eqs. 12-13, written for its two springs; "
                       "it needs form: two_spring (allowed with form split: signs conserving)");
+  st_.printed_lever = p.str("lever") == "printed";
   const std::string mode = p.str("cap_mode");
   st_.cap_mode = mode == "reset" ? spring::CapMode::reset : mode == "lose" ? spring::CapMode::lose : spring::CapMode::slide;
   // Stability: the integrators turn tangential_stiffness() into a rotational stiffness with lever
@@ -129,6 +135,7 @@ void TangentialSpring::summary(nlohmann::json& j) const {
       {"sliding_force_cap_N", st_.k_slide() * st_.d_max_rel * 2.0 * radius_},
       {"form", st_.form == spring::Form::two_spring ? "two_spring" : "split"},
       {"signs", st_.printed_signs ? "printed" : "conserving"},
+      {"lever", st_.printed_lever ? "printed" : "contact"},
       {"equivalent_stiffness_N_per_m", stiffness_eq_},
   };
 }

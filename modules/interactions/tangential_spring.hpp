@@ -50,6 +50,7 @@ struct Settings {
   double bending_lever_rel = 2.0;  ///< bending lever as a multiple of the (mean) radius
   Form form = Form::split;
   bool printed_signs = false;   ///< `signs: printed` (two_spring only): the study's eqs. 12-13 as loads on j
+  bool printed_lever = false;   ///< `lever: printed`: the sliding levers are the radii (2Rp in all), not r
   CapMode cap_mode = CapMode::slide;
 
   /// Stiffness of the sliding mode (force per contact-point slip) and of the bending mode (moment
@@ -144,7 +145,16 @@ inline unsigned apply_caps(const Settings& st, CapMode mode, Eigen::Vector3d& xs
 struct LoadCoefficients {
   double f_s, ti_s, tj_s, ti_b, tj_b;
 };
-/// a_i, a_j: the contact point's levers (a_i + a_j = r); rsum = R_i + R_j.
+/// The levers of the sliding spring from the centres (docs/interactions.md §4.2, §4.6): the contact
+/// point's, a_i + a_j = r, dividing r in the ratio of the radii (`lever: contact`), or the radii
+/// themselves, a_i + a_j = R_i + R_j = 2Rp as printed in the study's eq. 11 (`lever: printed`).
+/// r_over_rsum = r / (R_i + R_j).
+inline void sliding_levers(const Settings& st, double r_over_rsum, double ri, double rj, double& a_i, double& a_j) {
+  const double f = st.printed_lever ? 1.0 : r_over_rsum;
+  a_i = f * ri, a_j = f * rj;
+}
+
+/// a_i, a_j: the sliding levers (sliding_levers); rsum = R_i + R_j.
 inline LoadCoefficients load_coefficients(const Settings& st, double a_i, double a_j, double rsum) {
   const double lever = st.bending_lever_rel * 0.5 * rsum;
   if (st.printed_signs) {
@@ -204,9 +214,10 @@ template <bool Advance>
   Eigen::Vector3d xs(in[kSlide], in[kSlide + 1], in[kSlide + 2]), xb(in[kBend], in[kBend + 1], in[kBend + 2]);
   // Contact point c on the axis, dividing r in the ratio of the radii (the midpoint for equal
   // spheres): lever arms a_i + a_j = r, so that a rigid-body motion leaves the contact points
-  // together and the torques balance the moment of the pair force exactly (eq. 9).
-  const double r_over_rsum = r * r * t;
-  const double a_i = r_over_rsum * ri, a_j = r_over_rsum * rj;
+  // together and the torques balance the moment of the pair force exactly (eq. 9); or the printed
+  // levers R_i, R_j (`lever: printed`).
+  double a_i, a_j;
+  sliding_levers(st, r * r * t, ri, rj, a_i, a_j);
   const double lever_b = st.bending_lever_rel * 0.5 * rsum;
   const double d_max = st.d_max_rel * rsum;
   if (in[kBonded] == 0.0) {
@@ -302,7 +313,8 @@ inline void rates(const Eigen::Vector3d& xi, const Eigen::Vector3d& xj, double r
   const Eigen::Vector3d dv = vj - vi;
   const Eigen::Vector3d ndot = (dv - n * n.dot(dv)) / r;
   const double spin = 0.5 * (wi + wj).dot(n);
-  const double a_i = r * ri / (ri + rj), a_j = r * rj / (ri + rj);
+  double a_i, a_j;
+  sliding_levers(st, r / (ri + rj), ri, rj, a_i, a_j);
   const Eigen::Vector3d v_rel = dv - (a_i * wi + a_j * wj).cross(n);
   dxs = -n * ndot.dot(xs) + spin * n.cross(xs) + (v_rel - n * n.dot(v_rel));
   dxb = -n * ndot.dot(xb) + spin * n.cross(xb);
