@@ -1,10 +1,11 @@
 #!/usr/bin/env /usr/bin/python3
 """Df against strain of several runs overlaid, one panel per group (docs/study-results-hi.md).
 
-    tools/plot_timeseries.py --out FILE.png [--title TITLE]... PANEL [PANEL ...]
+    tools/plot_timeseries.py --out FILE.png [--title TITLE]... [--max-strain S] PANEL [PANEL ...]
 
 PANEL is LABEL=RUN_DIR[,LABEL=RUN_DIR...]: the runs drawn in one panel, each from RUN_DIR/timeseries.csv;
-a run that ends with more than one cluster is marked broken. --title is given once per panel.
+a run that ends with more than one cluster is marked broken. --title is given once per panel;
+--max-strain draws every run up to that strain only (runs with different caps on one horizon).
 Needs matplotlib (Debian python3-matplotlib).
 """
 import argparse
@@ -22,12 +23,15 @@ def main():
     ap.add_argument("panels", nargs="+")
     ap.add_argument("--out", required=True)
     ap.add_argument("--title", action="append", default=[])
+    ap.add_argument("--max-strain", type=float, default=None)
     a = ap.parse_args()
     fig, axs = plt.subplots(1, len(a.panels), figsize=(5 * len(a.panels), 3.8), sharey=True, squeeze=False)
     for k, (ax, panel) in enumerate(zip(axs[0], a.panels)):
         for i, item in enumerate(panel.split(",")):
             label, run = item.split("=", 1)
             rows = list(csv.DictReader(open(os.path.join(run, "timeseries.csv"))))
+            if a.max_strain is not None:
+                rows = [r for r in rows if float(r["strain"]) <= a.max_strain * (1 + 1e-9)]
             s = [float(r["strain"]) for r in rows]
             d = [float(r["df"]) for r in rows]
             ax.plot(s, d, label=label, color=f"C{i}")
@@ -38,7 +42,7 @@ def main():
         ax.set_xlabel("strain")
         ax.grid(alpha=0.3)
     axs[0][0].set_ylabel("Df")
-    axs[0][0].legend()
+    axs[0][0].legend(fontsize="small")
     fig.tight_layout()
     fig.savefig(a.out, dpi=110)
 
