@@ -540,24 +540,21 @@ TEST_CASE("tangential spring: unequal radii keep the balances and the rigid-rota
   CHECK(lnet.norm() < 1e-12 * acc.gamma[1].norm() * 1e-6);
 }
 
-TEST_CASE("tangential spring: the loads do work against the spring energy (restoring)", "[interactions]") {
-  std::mt19937_64 g(3);
+namespace {
+/// Load a pair's springs with random motion, then check that a small further motion changes the
+/// energy by minus the work of the loads to first order (restoring, no energy source).
+void check_power_against_energy(SpringPair& p, std::mt19937_64& g, const std::function<double()>& energy) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  SpringPair p({}, random_unit(g));
-  // Load both springs with random motion.
-  for (std::size_t a = 0; a < 2; ++a) {
-    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1.0;
-    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
-  }
+  auto randomise = [&] {
+    for (std::size_t a = 0; a < 2; ++a) {
+      p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
+      p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
+    }
+  };
+  randomise();
   for (int k = 0; k < 5; ++k) p.step();
-  const double kt = 2.5e-4;
-  auto energy = [&] { return 0.5 * kt * (p.xi_s().squaredNorm() + p.xi_b().squaredNorm()); };
-  // A small further motion: dE = -(power of the loads) dt to first order.
   p.clock.dt = 1e-13;
-  for (std::size_t a = 0; a < 2; ++a) {
-    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1.0;
-    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
-  }
+  randomise();
   const double e0 = energy();
   p.step();
   const double power = p.acc.gamma[0].dot(p.s.v[0]) + p.acc.gamma[1].dot(p.s.v[1]) +
@@ -566,6 +563,14 @@ TEST_CASE("tangential spring: the loads do work against the spring energy (resto
   INFO("dE = " << de << ", -P dt = " << -power * p.clock.dt);
   REQUIRE(std::abs(de) > 0.0);
   CHECK(de == Approx(-power * p.clock.dt).epsilon(1e-3));
+}
+}  // namespace
+
+TEST_CASE("tangential spring: the loads do work against the spring energy (restoring)", "[interactions]") {
+  std::mt19937_64 g(3);
+  SpringPair p({}, random_unit(g));
+  const double kt = 2.5e-4;
+  check_power_against_energy(p, g, [&] { return 0.5 * kt * (p.xi_s().squaredNorm() + p.xi_b().squaredNorm()); });
 }
 
 TEST_CASE("tangential spring: created at contact, removed beyond the bond gap", "[interactions]") {
@@ -696,27 +701,11 @@ TEST_CASE("tangential spring, two_spring: restoring, conserving, unloaded under 
   }
   // Power against the energy of the two springs, E = (k_t/2)(|xi_ij|^2 + |xi_ji|^2), below the cap.
   SpringPair p(kTwoSpring, random_unit(g));
-  for (std::size_t a = 0; a < 2; ++a) {
-    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
-    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
-  }
-  for (int k = 0; k < 5; ++k) p.step();
   const double kt = 2.5e-4;
-  auto energy = [&] {
+  check_power_against_energy(p, g, [&] {
     auto [u, w] = source_springs(p);
     return 0.5 * kt * (u.squaredNorm() + w.squaredNorm());
-  };
-  p.clock.dt = 1e-13;
-  for (std::size_t a = 0; a < 2; ++a) {
-    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
-    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
-  }
-  const double e0 = energy();
-  p.step();
-  const double power = p.acc.gamma[0].dot(p.s.v[0]) + p.acc.gamma[1].dot(p.s.v[1]) +
-                       p.acc.gamma_rot[0].dot(p.s.omega[0]) + p.acc.gamma_rot[1].dot(p.s.omega[1]);
-  REQUIRE(std::abs(energy() - e0) > 0.0);
-  CHECK(energy() - e0 == Approx(-power * p.clock.dt).epsilon(1e-3));
+  });
 }
 
 TEST_CASE("tangential spring, signs printed: the study's eqs. 12-13 as loads on j, anti-restoring", "[interactions]") {
@@ -796,26 +785,9 @@ TEST_CASE("tangential spring, lever printed: rigid rotation loads the sliding sp
   }
   // Restoring with the printed lever too: the loads do work -dE/dt.
   std::mt19937_64 g(19);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   SpringPair p({{"lever", std::string("printed")}}, random_unit(g));
-  for (std::size_t a = 0; a < 2; ++a) {
-    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
-    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
-  }
-  for (int k = 0; k < 5; ++k) p.step();
   const double kt = 2.5e-4;
-  auto energy = [&] { return 0.5 * kt * (p.xi_s().squaredNorm() + p.xi_b().squaredNorm()); };
-  p.clock.dt = 1e-13;
-  for (std::size_t a = 0; a < 2; ++a) {
-    p.s.v[a] = Eigen::Vector3d(U(g), U(g), U(g));
-    p.s.omega[a] = Eigen::Vector3d(U(g), U(g), U(g)) * 1e6;
-  }
-  const double e0 = energy();
-  p.step();
-  const double power = p.acc.gamma[0].dot(p.s.v[0]) + p.acc.gamma[1].dot(p.s.v[1]) +
-                       p.acc.gamma_rot[0].dot(p.s.omega[0]) + p.acc.gamma_rot[1].dot(p.s.omega[1]);
-  REQUIRE(std::abs(energy() - e0) > 0.0);
-  CHECK(energy() - e0 == Approx(-power * p.clock.dt).epsilon(1e-3));
+  check_power_against_energy(p, g, [&] { return 0.5 * kt * (p.xi_s().squaredNorm() + p.xi_b().squaredNorm()); });
 }
 
 TEST_CASE("tangential spring, cap_mode lose: no springs until the pair separates, then a new one", "[interactions]") {
