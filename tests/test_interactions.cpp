@@ -564,6 +564,19 @@ void check_power_against_energy(SpringPair& p, std::mt19937_64& g, const std::fu
   REQUIRE(std::abs(de) > 0.0);
   CHECK(de == Approx(-power * p.clock.dt).epsilon(1e-3));
 }
+
+/// `steps` steps of rigid rotation of the pair at Omega about xc (positions, velocities, spins).
+void rotate_rigidly(SpringPair& p, const Eigen::Vector3d& Omega, const Eigen::Vector3d& xc, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::AngleAxisd rot(Omega.norm() * p.clock.dt, Omega.normalized());
+    for (std::size_t a = 0; a < 2; ++a) {
+      p.s.x[a] = xc + rot * (p.s.x[a] - xc);
+      p.s.v[a] = Omega.cross(p.s.x[a] - xc);
+      p.s.omega[a] = Omega;
+    }
+    p.step();
+  }
+}
 }  // namespace
 
 TEST_CASE("tangential spring: the loads do work against the spring energy (restoring)", "[interactions]") {
@@ -686,16 +699,7 @@ TEST_CASE("tangential spring, two_spring: restoring, conserving, unloaded under 
     CHECK(lnet.norm() <= 1e-12 * f * kRp);
     // Rigid rotation of a fresh pair: unloaded.
     SpringPair r(over, random_unit(g));
-    const Eigen::Vector3d Omega = 1e5 * random_unit(g), xc = 0.5 * (r.s.x[0] + r.s.x[1]);
-    for (int k = 0; k < 500; ++k) {
-      const Eigen::AngleAxisd rot(Omega.norm() * r.clock.dt, Omega.normalized());
-      for (std::size_t a = 0; a < 2; ++a) {
-        r.s.x[a] = xc + rot * (r.s.x[a] - xc);
-        r.s.v[a] = Omega.cross(r.s.x[a] - xc);
-        r.s.omega[a] = Omega;
-      }
-      r.step();
-    }
+    rotate_rigidly(r, 1e5 * random_unit(g), 0.5 * (r.s.x[0] + r.s.x[1]), 500);
     CHECK(r.xi_s().norm() < 1e-20);
     CHECK(r.xi_b().norm() < 1e-20);
   }
@@ -754,15 +758,7 @@ TEST_CASE("tangential spring, lever printed: rigid rotation loads the sliding sp
     const double w = 1e5;
     const Eigen::Vector3d xc = 0.5 * (p.s.x[0] + p.s.x[1]);
     const int steps = 100;
-    for (int k = 0; k < steps; ++k) {
-      const Eigen::AngleAxisd rot(w * p.clock.dt, Eigen::Vector3d::UnitZ());
-      for (std::size_t a = 0; a < 2; ++a) {
-        p.s.x[a] = xc + rot * (p.s.x[a] - xc);
-        p.s.v[a] = (w * Eigen::Vector3d::UnitZ()).cross(p.s.x[a] - xc);
-        p.s.omega[a] = w * Eigen::Vector3d::UnitZ();
-      }
-      p.step();
-    }
+    rotate_rigidly(p, w * Eigen::Vector3d::UnitZ(), xc, steps);
     const double gap = (p.s.x[1] - p.s.x[0]).norm() - 2.0 * kRp;
     CHECK(p.xi_s().norm() == Approx(steps * p.clock.dt * gap * w).epsilon(1e-3));
     CHECK(p.xi_b().norm() < 1e-20);
@@ -772,15 +768,7 @@ TEST_CASE("tangential spring, lever printed: rigid rotation loads the sliding sp
     CHECK((lnet - gap * p.n().cross(p.acc.gamma[1])).norm() < 1e-9 * gap * p.acc.gamma[1].norm());
     // The contact lever leaves the same motion unloaded (the test of §4.2 above, here for the form).
     SpringPair c({{"form", std::string(form)}});
-    for (int k = 0; k < steps; ++k) {
-      const Eigen::AngleAxisd rot(w * c.clock.dt, Eigen::Vector3d::UnitZ());
-      for (std::size_t a = 0; a < 2; ++a) {
-        c.s.x[a] = xc + rot * (c.s.x[a] - xc);
-        c.s.v[a] = (w * Eigen::Vector3d::UnitZ()).cross(c.s.x[a] - xc);
-        c.s.omega[a] = w * Eigen::Vector3d::UnitZ();
-      }
-      c.step();
-    }
+    rotate_rigidly(c, w * Eigen::Vector3d::UnitZ(), xc, steps);
     CHECK(c.xi_s().norm() < 1e-20);
   }
   // Restoring with the printed lever too: the loads do work -dE/dt.
