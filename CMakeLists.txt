@@ -62,7 +62,7 @@ if(AGGFLOW_FUZZ)
 endif()
 
 # Build id: what a plugin must match to be loaded (design.md, plugin ABI).
-set(AGGFLOW_ABI_VERSION 2)
+set(AGGFLOW_ABI_VERSION 3)
 string(TOLOWER "${CMAKE_BUILD_TYPE}" AGGFLOW_BUILD_TYPE_LC)
 set(AGGFLOW_BUILD_ID "gcc-${CMAKE_CXX_COMPILER_VERSION};c++${CMAKE_CXX_STANDARD};eigen-${Eigen3_VERSION};align-${CMAKE_CXX_COMPILER_ID};real-double;${AGGFLOW_BUILD_TYPE_LC}")
 configure_file(core/include/aggflow/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/aggflow/build_info.hpp @ONLY)
@@ -79,6 +79,18 @@ target_link_libraries(aggflow PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::
                               PRIVATE OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} ${CMAKE_DL_LIBS}
                               SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolspgmr_shared ${KLU_LIBRARY})
 target_compile_options(aggflow PRIVATE ${AGGFLOW_WARNINGS})
+# MPI (optional): `mpirun -np K aggflow run` splits the lattice over K ranks (aggflow/communicator.hpp,
+# docs/lbm.md), `mpirun aggflow sweep` spreads cases (docs/studies.md). MPI_Init is called only when an
+# MPI launcher set the environment (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE), so a plain run never
+# pays for it; without MPI everything builds and runs on one rank.
+option(AGGFLOW_MPI "Split lattices and spread sweep cases over MPI ranks under mpirun" ON)
+if(AGGFLOW_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_link_libraries(aggflow PRIVATE MPI::MPI_C)
+    set_source_files_properties(core/src/communicator.cpp PROPERTIES COMPILE_DEFINITIONS AGGFLOW_HAVE_MPI=1)
+  endif()
+endif()
 set_target_properties(aggflow PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${AGGFLOW_ABI_VERSION})
 
 if(AGGFLOW_FUZZ)
@@ -95,16 +107,9 @@ target_include_directories(aggflow_cli PRIVATE ${CMAKE_SOURCE_DIR})
 set_target_properties(aggflow_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../lib")
 # `aggflow sweep` runs the report scripts of tools/ (overridable with AGGFLOW_TOOLS_DIR at run time).
 target_compile_definitions(aggflow_cli PRIVATE AGGFLOW_TOOLS_DIR_DEFAULT="${CMAKE_SOURCE_DIR}/tools")
-# MPI, for `aggflow sweep` under mpirun only (cases spread over ranks, docs/studies.md). Optional:
-# without it the CLI builds as before; MPI_Init is called only when an MPI launcher set the
-# environment (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE), so `aggflow run` never pays for it.
-option(AGGFLOW_MPI "Spread `aggflow sweep` cases over MPI ranks under mpirun" ON)
-if(AGGFLOW_MPI)
-  find_package(MPI COMPONENTS C)
-  if(MPI_C_FOUND)
-    target_link_libraries(aggflow_cli PRIVATE MPI::MPI_C)
-    target_compile_definitions(aggflow_cli PRIVATE AGGFLOW_HAVE_MPI=1)
-  endif()
+if(AGGFLOW_MPI AND MPI_C_FOUND)
+  target_link_libraries(aggflow_cli PRIVATE MPI::MPI_C)
+  target_compile_definitions(aggflow_cli PRIVATE AGGFLOW_HAVE_MPI=1)
 endif()
 
 # Install the kernel's public headers and a CMake package so that plugins build out of tree.

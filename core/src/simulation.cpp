@@ -141,7 +141,9 @@ void Simulation::build() {
     observables_.back()->setup(scene_, state, clock);
     if (observables_.back()->hooks() & kHookSample) samplers_.push_back(observables_.back().get());
   }
-  for (const auto& c : cfg_.outputs) outputs_.push_back(build_component(reg_.outputs, c, scene_, libs_));
+  // The outputs write the run's files: rank 0's (the other ranks replicate the particles).
+  if (!replica())
+    for (const auto& c : cfg_.outputs) outputs_.push_back(build_component(reg_.outputs, c, scene_, libs_));
   setup_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   built_ = true;
 }
@@ -150,10 +152,11 @@ void Simulation::open_outputs(bool resume) {
   std::error_code ec;
   fs::create_directories(scene_.out_dir, ec);
   if (ec) throw IoError(fmt::format("cannot create output directory '{}': {}", scene_.out_dir.string(), ec.message()));
+  flow_->open_files(resume);  // on every rank: a split lattice gathers its fields on rank 0
+  if (replica()) return;
   std::filesystem::remove(scene_.out_dir / "summary.json", ec);  // this run's summary or none, never an older one
   const nlohmann::json resolved = cfg_.resolved();
   for (auto& o : outputs_) o->open(scene_, system_.state(), resolved, resume);
-  flow_->open_files(resume);
 
   // Continued after a resume (setup_resume has cut it back to its length at the checkpoint).
   timeseries_ = std::make_unique<AppendFile>(scene_.out_dir / "timeseries.csv", resume);
@@ -187,6 +190,18 @@ void Simulation::setup() {
            bonds_json_.contains("fn_max_N") ? fmt::format(" | (Fn)max {:g} N", bonds_json_["fn_max_N"].get<double>())
                                             : std::string());
   for (const auto& n : scene_.notes) log.info("note: {}", n);
+  if (scene_.comm->size() > 1) log.info("MPI: {} ranks; rank 0 writes the run's files", scene_.comm->size());
+}
+
+std::string Simulation::checkpoint_file(int rank) {
+  return rank == 0 ? std::string(kCheckpointFile) : fmt::format("checkpoint.rank-{}.h5", rank);
+}
+
+bool Simulation::interrupted() const {
+  const bool mine = interrupt_flag().load(std::memory_order_relaxed);
+  if (scene_.comm->size() == 1) return mine;
+  // The signal reaches the ranks at different steps: they agree every 64 steps (one small reduction).
+  return system_.clock().step % 64 == 0 && scene_.comm->any(mine);
 }
 
 void Simulation::check_buildable() { build(); }
@@ -231,7 +246,7 @@ StateArchive Simulation::snapshot() const {
 void Simulation::write_checkpoint() {
   for (auto& o : outputs_) o->flush();
   const StateArchive a = snapshot();
-  a.write_file(scene_.out_dir / kCheckpointFile);
+  a.write_file(scene_.out_dir / checkpoint_file(scene_.comm->rank()));
   ++checkpoints_written_;
 }
 
@@ -256,6 +271,12 @@ void Simulation::setup_resume(const StateArchive& ckpt) {
   for (std::size_t k = 0; k < outputs_.size(); ++k) outputs_[k]->restore(root.scope(fmt::format("outputs/{}", k)));
   const auto ts_bytes = root.integer("loop/timeseries_bytes");
   prior_wall_s_ = root.real("loop/wall_s");
+  if (replica()) {  // rank 0 puts the files back
+    open_outputs(true);
+    resumed_at_step_ = system_.clock().step;
+    set_up_ = true;
+    return;
+  }
   std::vector<std::pair<fs::path, const std::vector<std::uint8_t>*>> files;
   for (std::size_t k = 0; root.has(fmt::format("files/{}/name", k)); ++k)
     files.emplace_back(scene_.out_dir / root.text(fmt::format("files/{}/name", k)), &root.bytes(fmt::format("files/{}/bytes", k)));
@@ -323,6 +344,7 @@ void Simulation::check_state() const {
 }
 
 void Simulation::write_timeseries_row() {
+  if (!timeseries_) return;  // a replica rank
   std::vector<double> row;
   for (auto* o : samplers_) o->values(row);
   const Clock& clock = system_.clock();
@@ -426,7 +448,7 @@ RunResult Simulation::run() {
         res.message = "an observable asked to stop (e.g. breakage with stop_on_breakage)";
         break;
       }
-      if (interrupt_flag().load(std::memory_order_relaxed)) {
+      if (interrupted()) {
         res.status = "interrupted";
         res.message = fmt::format("interrupted at step {}; continue with `aggflow resume {}`", clock.step,
                                   scene_.out_dir.string());
@@ -460,7 +482,7 @@ RunResult Simulation::run() {
   }
   if (flow_) flow_->finish();
   res.summary = make_summary(res.status, res.message, wall());
-  if (set_up_ || fs::exists(scene_.out_dir)) {
+  if (!replica() && (set_up_ || fs::exists(scene_.out_dir))) {
     // Written to a temporary name and renamed: a summary.json that exists is always complete
     // (sweeps rely on it to know that a case finished). One that cannot be written is an I/O failure.
     try {
@@ -474,7 +496,7 @@ RunResult Simulation::run() {
   // A finished run needs no checkpoint; an interrupted or failed one keeps its last.
   if (res.status == "completed" || res.status == "stopped") {
     std::error_code ec;
-    fs::remove(scene_.out_dir / kCheckpointFile, ec);
+    fs::remove(scene_.out_dir / checkpoint_file(scene_.comm->rank()), ec);
   }
   if (err) std::rethrow_exception(err);
   return res;

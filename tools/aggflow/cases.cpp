@@ -250,6 +250,8 @@ bool run_cases(const RunnerOptions& o, const std::vector<Case>& cases, const std
       if (set_omp) setenv("OMP_NUM_THREADS", "1", 1);  // 50 particles: one thread per case, N cases at once
       // A case directory that a killed sweep's case is still leaving: wait for its lock (run_lock.hpp).
       setenv("AGGFLOW_LOCK_WAIT_S", "60", 0);
+      // A case is one process even when the sweep runs under mpirun (its ranks take cases).
+      setenv("AGGFLOW_NO_MPI", "1", 1);
       execv(argv[0], argv.data());
       _exit(127);
     }

@@ -1,6 +1,7 @@
 // The aggflow command line (docs/composing-runs.md): run, resume, validate, list, sweep, compare.
 
 #include "aggflow/build_info.hpp"
+#include "aggflow/communicator.hpp"
 #include "aggflow/config.hpp"
 #include "aggflow/error.hpp"
 #include "aggflow/plugin.hpp"
@@ -69,9 +70,25 @@ int report(const std::exception& e) {
   return 1;
 }
 
+/// Under mpirun: MPI_Finalize however main returns.
+struct FinalizeWorld {
+  ~FinalizeWorld() { finalize_world(); }
+};
+
+/// The logger of a run: rank 0's as `make_logger`; the other ranks of an MPI run replicate it and
+/// stay silent (rank 0 reports what they all see).
+std::shared_ptr<spdlog::logger> run_logger(const Communicator& comm, const std::string& level, bool quiet,
+                                           const fs::path& log_file, bool append = false) {
+  if (comm.root()) return make_logger(level, quiet, log_file, append);
+  auto log = make_logger("off", true, {});
+  log->set_level(spdlog::level::off);
+  return log;
+}
+
 /// Runs a set-up simulation to its end and reports as `aggflow run` does.
 int finish_run(Simulation& sim, const fs::path& out, spdlog::logger& log) {
   RunResult r = sim.run();
+  if (!world().root()) return r.status == "interrupted" ? 130 : 0;
   log.info("{}: {} steps, strain {:.4g}, wall {:.3g} s{} -> {}", r.status, r.summary["steps"].get<long long>(),
            r.summary["strain"].get<double>(), r.summary["wall_time_s"].get<double>(),
            r.summary.value("broke", false) ? " (the aggregate broke)" : "", (out / "summary.json").string());
@@ -86,17 +103,19 @@ int finish_run(Simulation& sim, const fs::path& out, spdlog::logger& log) {
 /// `aggflow resume OUTDIR` (docs/checkpoint.md): the config, overrides and plugins come from the
 /// checkpoint; a checkpoint that does not fit this build or config is refused (exit 2).
 int resume_command(const fs::path& out, Registries& reg, const std::string& log_level, bool quiet) {
-  const fs::path ckpt = out / Simulation::kCheckpointFile;
+  const Communicator& comm = world();
+  // each rank of an MPI run continues from its own checkpoint
+  const fs::path ckpt = out / Simulation::checkpoint_file(comm.rank());
   // One writer per output directory, as for `aggflow run` (a sweep's case may wait for a killed
   // predecessor to leave it: AGGFLOW_LOCK_WAIT_S).
   std::optional<RunLock> lock;
   std::error_code ec;
-  if (fs::is_directory(out, ec)) lock.emplace(out, "aggflow resume " + out.string(), RunLock::wait_from_env());
+  if (comm.root() && fs::is_directory(out, ec)) lock.emplace(out, "aggflow resume " + out.string(), RunLock::wait_from_env());
   if (!fs::exists(ckpt, ec)) {
     std::ifstream in(out / "summary.json");
     const auto j = nlohmann::json::parse(in, nullptr, false);
     if (!j.is_discarded() && (j.value("status", "") == "completed" || j.value("status", "") == "stopped")) {
-      if (!quiet) std::cout << out.string() << ": the run is complete; nothing to resume\n";
+      if (!quiet && comm.root()) std::cout << out.string() << ": the run is complete; nothing to resume\n";
       return 0;
     }
     throw CheckpointError(fmt::format("no checkpoint in {} ({} is missing)", out.string(), ckpt.string()));
@@ -110,11 +129,12 @@ int resume_command(const fs::path& out, Registries& reg, const std::string& log_
   } catch (const nlohmann::json::exception& e) {
     throw CheckpointError(fmt::format("{} is corrupt: {}", ckpt.string(), e.what()));
   }
-  auto log = make_logger(log_level, quiet, out / "run.log", true);
+  auto log = run_logger(comm, log_level, quiet, out / "run.log", true);
   load_plugins_from_env(reg);
   RunConfig cfg = load_config_string(root.text("meta/config_text"), root.text("meta/config_file"), opt, reg);
   log->info("aggflow {} ({}) | resume {} | config {}", AGGFLOW_VERSION_STRING, kernel_build_id(), out.string(), cfg.file);
   Simulation sim(cfg, reg, out, log);
+  sim.use_communicator(comm);
   sim.setup_resume(a);
   return finish_run(sim, out, *log);
 }
@@ -171,6 +191,8 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   Registries& reg = registries();
+  const FinalizeWorld finalize;
+  const bool run_like = *run || *resume;
   try {
     if (*list) {
       make_logger(log_level, true, {});
@@ -185,7 +207,12 @@ int main(int argc, char** argv) {
       if (log_level != "info") batch_args.global_args.insert(batch_args.global_args.end(), {"--log-level", log_level});
       return run_batch_command(*sweep ? sweep_command : compare_command, batch_args);
     }
-    if (*resume) return resume_command(out_dir, reg, log_level, quiet);
+    if (*resume) {
+      world();  // MPI_Init (under mpirun) before anything else
+      std::signal(SIGINT, on_signal);  // again: MPI_Init may install its own handlers
+      std::signal(SIGTERM, on_signal);
+      return resume_command(out_dir, reg, log_level, quiet);
+    }
     LoadOptions opt;
     opt.overrides = sets;
     opt.extra_plugins = plugins;
@@ -194,19 +221,36 @@ int main(int argc, char** argv) {
       load_plugins_from_env(reg);
       return validate_command({config, sets, plugins, quiet}, reg);
     }
+    const Communicator& comm = world();  // MPI_Init under mpirun: the lattice is split over the ranks
+    std::signal(SIGINT, on_signal);       // again: MPI_Init may install its own handlers
+    std::signal(SIGTERM, on_signal);
     fs::path out = out_dir.empty() ? fs::path("out") / fs::path(config).stem() : fs::path(out_dir);
     std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) throw IoError("cannot create output directory '" + out.string() + "': " + ec.message());
     // One writer per output directory: a second run or sweep on it is refused (exit 4).
-    const RunLock lock(out, "aggflow run " + config, RunLock::wait_from_env());
-    auto log = make_logger(log_level, quiet, out / "run.log");
+    std::optional<RunLock> lock;
+    if (comm.root()) lock.emplace(out, "aggflow run " + config, RunLock::wait_from_env());
+    auto log = run_logger(comm, log_level, quiet, out / "run.log");
     load_plugins_from_env(reg);
     RunConfig cfg = load_config(config, opt, reg);
     log->info("aggflow {} ({}) | config {} | output {}", AGGFLOW_VERSION_STRING, kernel_build_id(), config, out.string());
     Simulation sim(cfg, reg, out, log);
+    sim.use_communicator(comm);
     return finish_run(sim, out, *log);
   } catch (const std::exception& e) {
-    return report(e);
+    if (!run_like || world().size() == 1) return report(e);
+    // Several ranks: an error that every rank meets (a bad config, an unstable run) ends each of
+    // them the same way, and rank 0 reports it; one that a rank meets alone (a file it cannot
+    // write) would leave the others waiting, so it stops them all.
+    const bool shared = dynamic_cast<const ConfigError*>(&e) || dynamic_cast<const NumericalError*>(&e);
+    if (shared) {
+      const int code = world().root() ? report(e) : (dynamic_cast<const Error*>(&e) ? dynamic_cast<const Error*>(&e)->exit_code() : 1);
+      return code;
+    }
+    std::cerr << "[rank " << world().rank() << "] ";
+    const int code = report(e);
+    world().abort(code);
+    return code;
   }
 }

@@ -11,6 +11,7 @@
 // accepted (commit, begin_step/end_step of a flow); every stateful component saves and restores
 // itself (save/restore), which serves rejected steps, checkpoints and resumed runs alike.
 
+#include "aggflow/communicator.hpp"
 #include "aggflow/forces.hpp"
 #include "aggflow/pairs.hpp"
 #include "aggflow/params.hpp"
@@ -71,6 +72,9 @@ class Scene {
   unsigned long long seed = 1;
   int threads = 1;
   std::filesystem::path out_dir;
+  /// The run's MPI ranks (one, serial, unless started by mpirun): a flow may split its lattice over
+  /// them; everything else is replicated on every rank, and only rank 0 writes the run's files.
+  const Communicator* comm = &serial_communicator();
   std::filesystem::path config_dir;  ///< directory of the config file: relative paths in it resolve here
   std::vector<InteractionModel*> interactions;
   const Integrator* integrator = nullptr;  ///< attached once built (a flow may ask it how particles move)

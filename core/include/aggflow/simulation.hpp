@@ -30,6 +30,10 @@ class Simulation {
   Simulation(RunConfig cfg, Registries& reg, std::filesystem::path out_dir, std::shared_ptr<spdlog::logger> log);
   ~Simulation();
 
+  /// Run on these MPI ranks (before setup): a flow may split its lattice over them; everything else
+  /// is replicated, rank 0 writes the run's files and each other rank only its own checkpoint
+  /// (checkpoint.rank-R.h5 beside rank 0's; docs/checkpoint.md).
+  void use_communicator(const Communicator& comm) { scene_.comm = &comm; }
   /// Build every component and the initial state, and create the output files (no stepping).
   void setup();
   /// Build every component without writing anything (for `aggflow validate`).
@@ -65,6 +69,8 @@ class Simulation {
   /// Write the checkpoint file OUT/checkpoint.h5 now (atomically).
   void write_checkpoint();
   static constexpr const char* kCheckpointFile = "checkpoint.h5";
+  /// The checkpoint file of one rank: checkpoint.h5 for rank 0, checkpoint.rank-R.h5 for the others.
+  static std::string checkpoint_file(int rank);
 
   /// Set by a signal handler: the loop stops at the end of the current step.
   static std::atomic<bool>& interrupt_flag();
@@ -74,6 +80,9 @@ class Simulation {
   void open_outputs(bool resume);
   void check_state() const;
   void write_timeseries_row();
+  bool replica() const { return !scene_.comm->root(); }
+  /// Whether the run was interrupted (SIGINT/SIGTERM): on several ranks, all agree at the same step.
+  bool interrupted() const;
   std::string identity() const;
   double wall_time() const;  ///< wall seconds of this run so far, earlier sessions of a resumed run included
   nlohmann::json make_summary(const std::string& status, const std::string& message, double wall_s);

@@ -70,6 +70,8 @@ void LbmFlow::declare(ParamDecl& d) {
       .choices({"none", "couette", "taylor_green", "poiseuille"});
   d.real_optional("validation_tolerance", "1", "tolerance of the validation case (default per case)").positive();
   d.integer("threads", 0, "OpenMP threads of the lattice sweep (0: the run's threads)").non_negative();
+  d.real_list("slab_rows", {}, "1", "under mpirun: the lattice rows along y each rank holds, one entry per rank, "
+                                    "summing to ny (empty: as equal as possible; docs/lbm.md)");
 }
 
 LbmFlow::LbmFlow(const Params& p, const Scene& scene) : p_(p), phys_(scene.physics), log_(scene.log) {
@@ -100,7 +102,8 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
     return static_cast<int>(n);
   };
   Grid grid{n_of("nx", 0), n_of("ny", 1), n_of("nz", 2)};
-  if (const double gib = 2.0 * 19 * 8 * static_cast<double>(grid.cells()) / 1073741824.0,
+  const Slab slab = make_slab(*scene.comm, grid);
+  if (const double gib = 2.0 * 19 * 8 * static_cast<double>(grid.cells()) / scene.comm->size() / 1073741824.0,
       have = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE)) / 1073741824.0;
       have > 0 && gib > have)
     throw ConfigError("flow", fmt::format("lbm: the {} x {} x {} lattice needs about {:.3g} GiB of populations, more than "
@@ -172,6 +175,7 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
   // solver
   SolverSpec spec;
   spec.grid = grid;
+  spec.slab = slab;
   spec.collision = p_.str("collision");
   spec.precision = parse_precision(p_.str("precision"));
   spec.relax.omega = 1.0 / units_.tau;
@@ -203,18 +207,62 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
   if (validation_ == "taylor_green" && grid.nx != grid.ny)
     throw ConfigError("flow", "lbm: the taylor_green validation needs nx = ny");
   if (field_interval_ > 0) field_region_ = field_region(p_, grid);
-  if (log_) log_->info("lbm: {:.1f} MiB of populations", solver_->bytes() / 1048576.0);
+  if (log_) log_->info("lbm: {:.1f} MiB of populations{}", solver_->bytes() / 1048576.0, slab.comm ? " on each rank" : "");
+}
+
+Slab LbmFlow::make_slab(const Communicator& comm, const Grid& grid) {
+  // Slabs along y: x and y are periodic, so no rank but the whole set touches a boundary, and every
+  // rank keeps the z walls and the shear forcing of its rows.
+  const int k = comm.size();
+  const auto& rows = p_.real_list("slab_rows");
+  if (k == 1) {
+    if (!rows.empty() && rows.size() != 1)
+      throw ConfigError(p_.item("slab_rows")->mark.str(), fmt::format("flow.slab_rows has {} entries; this run has 1 rank "
+                                                                      "(started without mpirun)", rows.size()));
+    return {};
+  }
+  std::vector<int> n(static_cast<std::size_t>(k));
+  if (rows.empty()) {
+    if (grid.ny < k)
+      throw ConfigError("flow", fmt::format("lbm: {} lattice rows along y cannot be split over {} MPI ranks (each rank "
+                                            "holds at least one row); use fewer ranks or a larger flow.ny", grid.ny, k));
+    for (int r = 0; r < k; ++r) n[r] = grid.ny / k + (r < grid.ny % k ? 1 : 0);
+  } else {
+    const std::string at = p_.item("slab_rows")->mark.str();
+    if (static_cast<int>(rows.size()) != k)
+      throw ConfigError(at, fmt::format("flow.slab_rows has {} entries; this run has {} MPI ranks (one entry per rank)",
+                                        rows.size(), k));
+    long long total = 0;
+    for (int r = 0; r < k; ++r) {
+      if (!(rows[r] >= 1) || rows[r] != std::floor(rows[r]))
+        throw ConfigError(at, fmt::format("flow.slab_rows[{}] = {:g}: each entry is a whole number of rows >= 1", r, rows[r]));
+      n[r] = static_cast<int>(rows[r]);
+      total += n[r];
+    }
+    if (total != grid.ny)
+      throw ConfigError(at, fmt::format("flow.slab_rows sums to {}; the lattice has ny = {} rows", total, grid.ny));
+  }
+  Slab s;
+  s.comm = &comm;
+  const int r = comm.rank();
+  for (int q = 0; q < r; ++q) s.y_begin += n[q];
+  s.y_end = s.y_begin + n[r];
+  s.lower = (r + k - 1) % k;
+  s.upper = (r + 1) % k;
+  slab_rows_ = n;
+  return s;
 }
 
 void LbmFlow::open_files(bool resume) {
   if (field_interval_ <= 0) return;
-  writer_ = std::make_unique<FieldWriter>(out_dir_, p_.str("field_file"), field_region_, solver_->grid(), units_,
-                                          resume ? &saved_frames_ : nullptr);
-  if (!resume) writer_->write(*solver_, 0, 0.0);
+  if (solver_->comm().root())  // the fields are written once, by rank 0
+    writer_ = std::make_unique<FieldWriter>(out_dir_, p_.str("field_file"), field_region_, solver_->grid(), units_,
+                                            resume ? &saved_frames_ : nullptr);
+  if (!resume) write_fields(0, 0.0);
 }
 
 std::vector<std::string> LbmFlow::files() const {
-  if (field_interval_ <= 0) return {};
+  if (field_interval_ <= 0 || (solver_ && !solver_->comm().root())) return {};
   return {p_.str("field_file") + ".h5", p_.str("field_file") + ".xdmf"};
 }
 
@@ -250,7 +298,7 @@ void LbmFlow::restore(const StateArchive::Scope& a) {
   warned_drift_ = m[12] != 0.0;
   step_seconds_ = a.real("timing");
   tg_fit_.set_samples(a.doubles("taylor_green_fit"));
-  if (field_interval_ > 0) saved_frames_ = FrameIndex::load(a.scope("fields"));
+  if (field_interval_ > 0 && solver_->comm().root()) saved_frames_ = FrameIndex::load(a.scope("fields"));
 }
 
 void LbmFlow::lattice_step() {
@@ -260,7 +308,17 @@ void LbmFlow::lattice_step() {
   solver_->step();
   step_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (solver_->steps() % check_interval_ == 0) check();
-  if (writer_ && solver_->steps() % field_interval_ == 0) writer_->write(*solver_, solver_->steps(), lattice_time());
+  if (field_interval_ > 0 && solver_->steps() % field_interval_ == 0) write_fields(solver_->steps(), lattice_time());
+}
+
+void LbmFlow::write_fields(long long step, double time_s) {
+  // Rank 0 writes; split over ranks, the others send it their rows (fields() gathers them).
+  if (writer_)
+    writer_->write(*solver_, step, time_s);
+  else if (solver_->split()) {
+    std::vector<double> rho, u;
+    solver_->fields(field_region_, rho, u);
+  }
 }
 
 void LbmFlow::warmup_step() {
@@ -353,6 +411,17 @@ void LbmFlow::summary(nlohmann::json& j) const {
     b["field_frames"] = writer_ ? writer_->frames() : 0;
     j["lattice_updates"] = updates;
     j["mlups"] = step_seconds_ > 0 ? updates / step_seconds_ * 1e-6 : 0.0;
+    if (solver_->split()) {
+      // rank 0's step time (its sweep plus its wait for the halo) stands for every rank's
+      const int k = solver_->comm().size();
+      b["mpi"] = {{"ranks", k},
+                  {"decomposition", "slabs along y"},
+                  {"slab_rows", slab_rows_},
+                  {"halo_bytes_per_step_per_rank", solver_->halo_bytes()},
+                  {"halo_wait_s_rank0", solver_->comm().exchange_seconds()},
+                  {"step_s_rank0", step_seconds_},
+                  {"mlups_per_rank", step_seconds_ > 0 ? updates / step_seconds_ * 1e-6 / k : 0.0}};
+    }
     if (validation_ != "none") j["validation"] = validation_result();
   }
   j["lbm"] = b;

@@ -64,6 +64,9 @@ class LbmFlow final : public FlowModel {
   nlohmann::json validation_result() const;
 
  private:
+  /// The rows of each rank when the run has several (setup), else nothing.
+  Slab make_slab(const Communicator& comm, const Grid& grid);
+  void write_fields(long long step, double time_s);
   Params p_;
   Physics phys_;
   std::shared_ptr<spdlog::logger> log_;
@@ -72,6 +75,7 @@ class LbmFlow final : public FlowModel {
   std::unique_ptr<LatticeSolver> solver_;
   std::unique_ptr<FieldWriter> writer_;
   Region field_region_;
+  std::vector<int> slab_rows_;  ///< rows per rank (summary), empty on one rank
   FrameIndex saved_frames_;  ///< the field file's frames at the checkpoint, until open_files(true)
   std::shared_ptr<const LatticeBoundary> boundary_;  ///< of `boundary`
   double wall_u_lat_ = 0;

@@ -3,7 +3,9 @@
 #include "aggflow/error.hpp"
 #include "modules/flow/lbm/lattice_registry.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <cstring>
 
 namespace aggflow::lbm {
 
@@ -28,6 +30,75 @@ const char* to_string(Precision p) {
 LatticeSolver::LatticeSolver(const SolverSpec& spec)
     : spec_(spec), boundary_(lattice_boundaries().get(spec.boundary.kind).boundary) {
   if (spec.grid.nx < 1 || spec.grid.ny < 1 || spec.grid.nz < 1) throw Error("lbm: grid sizes must be >= 1");
+  storage_ = spec.grid;
+  y_end_ = spec.grid.ny;
+  if (!split()) return;
+  const Slab& sl = spec.slab;
+  if (sl.y_begin < 0 || sl.y_end > spec.grid.ny || sl.y_end <= sl.y_begin) throw Error("lbm: bad slab of rows");
+  y_begin_ = sl.y_begin;
+  y_end_ = sl.y_end;
+  ghost_ = 1;
+  storage_.ny = (y_end_ - y_begin_) + 2;
+  // Which populations reach a ghost row: those pushed out of the first or last row held, directly
+  // or through a z boundary (which may send them to another direction or z, or back into the row).
+  // The same lists hold on every rank (the boundaries do not depend on y).
+  const Grid& g = storage_;
+  for (int side = 0; side < 2; ++side) {
+    const int cy = side == 0 ? 1 : -1;
+    const int y = side == 0 ? g.ny - 2 : 1, ghost_row = side == 0 ? g.ny - 1 : 0;
+    auto& list = side == 0 ? halo_up_ : halo_down_;
+    for (int z = 0; z < g.nz; ++z)
+      for (int i = 0; i < kQ; ++i) {
+        if (kCy[i] != cy) continue;
+        const int zz = z + kCz[i];
+        int dir = i, yd = y + cy, zd = zz;
+        if (zz < 0 || zz >= g.nz) {
+          const BoundaryLink l = boundary_->link(i, y, y + cy, z, zz, g, spec.boundary);
+          dir = l.direction, yd = l.y, zd = l.z;
+        }
+        if (yd == ghost_row) list.push_back({dir, zd});
+      }
+  }
+}
+
+void LatticeSolver::fields(const Region& r, std::vector<double>& rho, std::vector<double>& u) const {
+  if (!split()) return fields_held(r, rho, u);
+  // This rank's rows of the region, then every rank's on rank 0, placed row by row.
+  Region mine = r;
+  mine.lo[1] = std::max(r.lo[1], y_begin_);
+  mine.hi[1] = std::min(r.hi[1], y_end_);
+  std::vector<double> my_rho, my_u;
+  if (mine.hi[1] > mine.lo[1]) fields_held(mine, my_rho, my_u);
+  else mine.hi[1] = mine.lo[1];
+  std::vector<std::uint8_t> bytes(2 * sizeof(int) + (my_rho.size() + my_u.size()) * sizeof(double));
+  std::memcpy(bytes.data(), &mine.lo[1], sizeof(int));
+  std::memcpy(bytes.data() + sizeof(int), &mine.hi[1], sizeof(int));
+  std::memcpy(bytes.data() + 2 * sizeof(int), my_rho.data(), my_rho.size() * sizeof(double));
+  std::memcpy(bytes.data() + 2 * sizeof(int) + my_rho.size() * sizeof(double), my_u.data(), my_u.size() * sizeof(double));
+  std::vector<std::vector<std::uint8_t>> all;
+  comm().gather(bytes, all);
+  rho.clear();
+  u.clear();
+  if (!comm().root()) return;
+  rho.resize(r.count());
+  u.resize(3 * r.count());
+  const int nx = r.hi[0] - r.lo[0], ny = r.hi[1] - r.lo[1], nz = r.hi[2] - r.lo[2];
+  for (const auto& b : all) {
+    int lo = 0, hi = 0;
+    std::memcpy(&lo, b.data(), sizeof(int));
+    std::memcpy(&hi, b.data() + sizeof(int), sizeof(int));
+    const int rows = hi - lo;
+    if (rows <= 0) continue;
+    const double* br = reinterpret_cast<const double*>(b.data() + 2 * sizeof(int));
+    const double* bu = br + static_cast<std::size_t>(rows) * nx * nz;
+    for (int z = 0; z < nz; ++z)
+      for (int y = 0; y < rows; ++y) {
+        const std::size_t from = (static_cast<std::size_t>(z) * rows + y) * nx;
+        const std::size_t to = (static_cast<std::size_t>(z) * ny + (y + lo - r.lo[1])) * nx;
+        std::memcpy(rho.data() + to, br + from, nx * sizeof(double));
+        std::memcpy(u.data() + 3 * to, bu + 3 * from, 3 * nx * sizeof(double));
+      }
+  }
 }
 
 void LatticeSolver::set_wall_velocities(const std::array<double, 3>& bottom, const std::array<double, 3>& top) {
@@ -36,21 +107,21 @@ void LatticeSolver::set_wall_velocities(const std::array<double, 3>& bottom, con
 }
 
 void LatticeSolver::set_layer_force(std::vector<std::array<double, 3>> f) {
-  if (!f.empty() && f.size() != static_cast<std::size_t>(spec_.grid.nz))
+  if (!f.empty() && f.size() != static_cast<std::size_t>(storage_.nz))
     throw Error("lbm: layer force needs one entry per z layer");
   layer_force_ = std::move(f);
 }
 
 double* LatticeSolver::force_field() {
-  if (field_.empty()) field_.assign(3 * spec_.grid.cells(), 0.0);
+  if (field_.empty()) field_.assign(3 * storage_.cells(), 0.0);
   return field_.data();
 }
 
 std::array<double, 3> LatticeSolver::cell_force(std::size_t cell) const {
   std::array<double, 3> f = uniform_force_;
-  const std::size_t n = spec_.grid.cells();
+  const std::size_t n = storage_.cells();
   if (!layer_force_.empty()) {
-    std::size_t z = cell / (static_cast<std::size_t>(spec_.grid.nx) * spec_.grid.ny);
+    std::size_t z = cell / (static_cast<std::size_t>(storage_.nx) * storage_.ny);
     for (int a = 0; a < 3; ++a) f[a] += layer_force_[z][a];
   }
   if (!field_.empty())

@@ -10,6 +10,7 @@
 // use by force_field() (the immersed boundary writes into it before step(); it is not cleared by the
 // solver).
 
+#include "aggflow/communicator.hpp"
 #include "aggflow/state_archive.hpp"
 #include "modules/flow/lbm/boundaries.hpp"
 #include "modules/flow/lbm/collision.hpp"
@@ -27,8 +28,19 @@ enum class Precision { Double, Single, SingleNaive, Half };
 Precision parse_precision(const std::string& s);
 const char* to_string(Precision p);
 
+/// The part of the lattice this rank holds when the lattice is split over MPI ranks (docs/lbm.md,
+/// "Across machines with MPI"): the rows y_begin .. y_end - 1 of the global grid (all x, all z), in
+/// storage with one ghost row on each side, which the streaming step fills and the halo exchange sends
+/// to the neighbours `lower` (rows below y_begin) and `upper` (rows from y_end on; periodic in y).
+struct Slab {
+  const Communicator* comm = nullptr;  ///< null: the lattice is not split (one rank holds all of it)
+  int y_begin = 0, y_end = 0;
+  int lower = 0, upper = 0;
+};
+
 struct SolverSpec {
-  Grid grid;
+  Grid grid;  ///< the whole lattice
+  Slab slab;
   std::string collision = "eggels_somers";  ///< name in the collision table
   Precision precision = Precision::Double;
   Relaxation relax;
@@ -72,21 +84,44 @@ class LatticeSolver {
   /// part -3 w_i rho tau (c_i.S.c_i - tr S/3), S the strain rate; u is the physical velocity (the stored
   /// momentum is rho u - F/2).
   virtual void initialize(const std::function<NodeState(int x, int y, int z)>& state) = 0;
-  /// Density and velocity (u with the half-force correction) of one node.
+  /// Density and velocity (u with the half-force correction) of one node (a storage cell: cell_of()).
   virtual void node(std::size_t cell, double& rho, std::array<double, 3>& u) const = 0;
-  /// Density (n) and velocity (3n, interleaved) on a region, z slowest, x fastest.
-  virtual void fields(const Region& r, std::vector<double>& rho, std::vector<double>& u) const = 0;
+  /// Density (n) and velocity (3n, interleaved) on a region of the whole lattice, z slowest, x fastest.
+  /// Split over ranks, every rank calls it and rank 0 receives the region (the others get empty vectors).
+  void fields(const Region& r, std::vector<double>& rho, std::vector<double>& u) const;
+  /// Sums over the whole lattice (over every rank when split; every rank calls it).
   virtual LatticeTotals totals() const = 0;
   /// Population f_i (not the deviation) of a cell, current (post-streaming) lattice.
   virtual double population(int i, std::size_t cell) const = 0;
   virtual void set_population(int i, std::size_t cell, double f) = 0;
   virtual std::size_t bytes() const = 0;
+  /// Bytes this rank sends to its neighbours per lattice step (0 when not split).
+  virtual std::size_t halo_bytes() const = 0;
   /// The populations bit for bit (the storage type as it is), the step count and the force field.
   virtual void save(const StateArchive::Scope& a) const = 0;
   /// Throws CheckpointError when the archive holds another grid or storage.
   virtual void restore(const StateArchive::Scope& a) = 0;
 
+  /// The whole lattice (node coordinates are global: x, y, z of this grid).
   const Grid& grid() const { return spec_.grid; }
+  /// What this rank stores: its rows plus the ghost rows when split, else the whole lattice. Cell
+  /// indices (node(), population(), force_field(), cell_force(); cell_of()) are indices of this grid.
+  const Grid& storage() const { return storage_; }
+  bool split() const { return spec_.slab.comm != nullptr; }
+  const Communicator& comm() const { return split() ? *spec_.slab.comm : serial_communicator(); }
+  /// The rows of the whole lattice this rank holds: y_begin() <= y < y_end().
+  int y_begin() const { return y_begin_; }
+  int y_end() const { return y_end_; }
+  bool owns(int y) const { return y >= y_begin_ && y < y_end_; }
+  /// The storage cell of a node this rank holds (global coordinates).
+  std::size_t cell_of(int x, int y, int z) const { return storage_.index(x, y - y_begin_ + ghost_, z); }
+  /// Visit every node this rank holds: f(x, y, z, cell), global coordinates, z slowest.
+  template <class F>
+  void for_each_node(F&& f) const {
+    for (int z = 0; z < storage_.nz; ++z)
+      for (int y = y_begin_; y < y_end_; ++y)
+        for (int x = 0; x < storage_.nx; ++x) f(x, y, z, cell_of(x, y, z));
+  }
   const SolverSpec& spec() const { return spec_; }
   const LatticeBoundary& boundary() const { return *boundary_; }
   /// Velocities of the walls at z = 0 and z = nz (lattice units; the `walls` boundary uses them).
@@ -108,7 +143,18 @@ class LatticeSolver {
   std::array<double, 3> cell_force(std::size_t cell) const;
 
  protected:
+  /// The density and velocity of a region whose rows this rank holds (fields() gathers them).
+  virtual void fields_held(const Region& r, std::vector<double>& rho, std::vector<double>& u) const = 0;
+  /// A row of populations that the halo exchange moves: direction i of node row (y, z) (storage), all x.
+  struct HaloRow {
+    int direction, z;
+  };
   SolverSpec spec_;
+  Grid storage_;
+  int y_begin_ = 0, y_end_ = 0, ghost_ = 0;
+  /// The rows the streaming step writes into the upper ghost row (sent up, received into the first
+  /// row held) and into the lower ghost row (sent down, received into the last row held).
+  std::vector<HaloRow> halo_up_, halo_down_;
   std::shared_ptr<const LatticeBoundary> boundary_;  ///< of spec_.boundary.kind
   long long steps_ = 0;
   std::array<double, 3> uniform_force_{0, 0, 0};

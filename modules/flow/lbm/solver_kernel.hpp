@@ -14,6 +14,7 @@
 #include "modules/flow/lbm/lattice_registry.hpp"
 #include "modules/flow/lbm/solver.hpp"
 
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <cmath>
@@ -41,11 +42,11 @@ class Solver final : public LatticeSolver {
   using P = typename S::stored_type;   // storage (T, or 16 bits for half)
 
  public:
-  explicit Solver(const SolverSpec& spec) : LatticeSolver(spec), pop_(spec.grid), op_(spec.relax) {
+  explicit Solver(const SolverSpec& spec) : LatticeSolver(spec), pop_(storage()), op_(spec.relax) {
     threads_ = spec.threads > 0 ? spec.threads : omp_get_max_threads();
-    parallel_ = threads_ > 1 && spec.grid.cells() >= detail::kParallelMinCells;
+    parallel_ = threads_ > 1 && storage_.cells() >= detail::kParallelMinCells;
     // first touch by the threads that will use the rows
-    const std::size_t n = spec.grid.cells();
+    const std::size_t n = storage_.cells();
     P* a = pop_.src();
     P* b = pop_.dst();
 #pragma omp parallel for num_threads(threads_) if (parallel_) schedule(static)
@@ -67,18 +68,26 @@ class Solver final : public LatticeSolver {
   }
 
   void save(const StateArchive::Scope& a) const override {
-    const std::size_t n = kQ * spec_.grid.cells() * sizeof(P);
+    const std::size_t n = kQ * storage_.cells() * sizeof(P);
     const auto* b = reinterpret_cast<const std::uint8_t*>(pop_.src());
     a.put_bytes("populations", std::vector<std::uint8_t>(b, b + n));
     a.put_int("steps", steps_);
     a.put("force_field", field_);
+    a.put("rows", std::vector<double>{double(y_begin_), double(y_end_), double(comm().size())});
   }
 
   void restore(const StateArchive::Scope& a) override {
-    const std::size_t n = kQ * spec_.grid.cells() * sizeof(P);
+    // A split lattice continues on the same ranks, each from its own checkpoint (docs/checkpoint.md).
+    const std::vector<double> rows = a.has("rows") ? a.doubles("rows", 3)
+                                                   : std::vector<double>{0.0, double(spec_.grid.ny), 1.0};
+    if (rows[0] != y_begin_ || rows[1] != y_end_ || rows[2] != comm().size())
+      throw CheckpointError(fmt::format("checkpoint: it holds the lattice rows {} to {} of {} MPI rank(s); this run holds "
+                                        "rows {} to {} of {}: resume on the same number of ranks",
+                                        rows[0], rows[1] - 1, rows[2], y_begin_, y_end_ - 1, comm().size()));
+    const std::size_t n = kQ * storage_.cells() * sizeof(P);
     const auto& b = a.bytes("populations", n);
     const auto& f = a.doubles("force_field");
-    if (!f.empty() && f.size() != 3 * spec_.grid.cells())
+    if (!f.empty() && f.size() != 3 * storage_.cells())
       throw CheckpointError("checkpoint: the lattice force field does not fit this grid");
     // The step writes every destination population, so the other buffer needs no content; it gets
     // the same values so that nothing depends on what it held.
@@ -89,13 +98,12 @@ class Solver final : public LatticeSolver {
   }
 
   void initialize(const std::function<NodeState(int, int, int)>& state) override {
-    const Grid& g = spec_.grid;
     const double tau = 1.0 / spec_.relax.omega;
-    for (int z = 0; z < g.nz; ++z)
-      for (int y = 0; y < g.ny; ++y)
-        for (int x = 0; x < g.nx; ++x) {
+    for (int z = 0; z < storage_.nz; ++z)
+      for (int y = y_begin_; y < y_end_; ++y)
+        for (int x = 0; x < storage_.nx; ++x) {
           NodeState s = state(x, y, z);
-          std::size_t c = g.index(x, y, z);
+          std::size_t c = cell_of(x, y, z);
           auto f = cell_force(c);
           const auto& u = s.u;
           double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
@@ -133,8 +141,7 @@ class Solver final : public LatticeSolver {
     for (int a = 0; a < 3; ++a) u[a] = (j[a] + 0.5 * f[a]) / rho;
   }
 
-  void fields(const Region& r, std::vector<double>& rho, std::vector<double>& u) const override {
-    const Grid& g = spec_.grid;
+  void fields_held(const Region& r, std::vector<double>& rho, std::vector<double>& u) const override {
     rho.resize(r.count());
     u.resize(3 * r.count());
     const int nx = r.hi[0] - r.lo[0], ny = r.hi[1] - r.lo[1], nzr = r.hi[2] - r.lo[2];
@@ -144,25 +151,35 @@ class Solver final : public LatticeSolver {
         for (int x = 0; x < nx; ++x) {
           std::size_t k = (static_cast<std::size_t>(z) * ny + y) * nx + x;
           std::array<double, 3> v;
-          node(g.index(x + r.lo[0], y + r.lo[1], z + r.lo[2]), rho[k], v);
+          node(cell_of(x + r.lo[0], y + r.lo[1], z + r.lo[2]), rho[k], v);
           for (int a = 0; a < 3; ++a) u[3 * k + a] = v[a];
         }
   }
 
   LatticeTotals totals() const override {
-    const std::size_t n = spec_.grid.cells();
+    // over the rows held (the ghost rows hold nothing between steps)
+    const std::size_t row = static_cast<std::size_t>(storage_.nx), rows = static_cast<std::size_t>(y_end_ - y_begin_);
+    const std::size_t n = row * rows * static_cast<std::size_t>(storage_.nz);
     double m = 0, px = 0, py = 0, pz = 0, mu2 = 0;
 #pragma omp parallel for num_threads(threads_) if (parallel_) schedule(static) reduction(+ : m, px, py, pz) reduction(max : mu2)
-    for (long long c = 0; c < static_cast<long long>(n); ++c) {
+    for (long long k = 0; k < static_cast<long long>(n); ++k) {
+      const std::size_t zy = static_cast<std::size_t>(k) / row, z = zy / rows, y = zy % rows;
+      const std::size_t c = (z * storage_.ny + y + ghost_) * row + static_cast<std::size_t>(k) % row;
       double rho;
       std::array<double, 3> u;
-      node(static_cast<std::size_t>(c), rho, u);
+      node(c, rho, u);
       m += rho;
       px += rho * u[0];
       py += rho * u[1];
       pz += rho * u[2];
       double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
       if (!(u2 <= mu2)) mu2 = std::isnan(u2) ? INFINITY : u2;
+    }
+    if (split()) {
+      double s[4] = {m, px, py, pz};
+      comm().sum(s, 4);
+      comm().max(&mu2, 1);
+      m = s[0], px = s[1], py = s[2], pz = s[3];
     }
     LatticeTotals t;
     t.mass = m;
@@ -175,6 +192,9 @@ class Solver final : public LatticeSolver {
   double population(int i, std::size_t c) const override { return pop_.g(i, c) + kW[i]; }
   void set_population(int i, std::size_t c, double f) override { pop_.set_g(i, c, f - kW[i]); }
   std::size_t bytes() const override { return pop_.bytes() + field_.size() * sizeof(double); }
+  std::size_t halo_bytes() const override {
+    return (halo_up_.size() + halo_down_.size()) * static_cast<std::size_t>(storage_.nx) * sizeof(P);
+  }
 
  private:
   /// One cell: load, collide, stream. `Wrap`: x neighbours may wrap around (first/last column).
@@ -232,17 +252,65 @@ class Solver final : public LatticeSolver {
 
   template <bool Field>
   void run() {
-    const Grid g = spec_.grid;
-    const std::size_t n = g.cells();
     const P* __restrict src = pop_.src();
     P* __restrict dst = pop_.dst();
     const double* fld = field_.empty() ? nullptr : field_.data();
+    const int first = ghost_, last = ghost_ + (y_end_ - y_begin_);  // the rows held: [first, last)
+    if (!split()) return sweep<Field>(src, dst, fld, first, last);
+    // Split over ranks: the rows next to the neighbours first, then their halo travels while the
+    // interior is swept (docs/lbm.md, "Across machines with MPI").
+    sweep<Field>(src, dst, fld, first, first + 1);
+    if (last - 1 > first) sweep<Field>(src, dst, fld, last - 1, last);
+    start_halo(dst);
+    if (last - 1 > first + 1) sweep<Field>(src, dst, fld, first + 1, last - 1);
+    finish_halo(dst, first, last);
+  }
+
+  /// Pack the populations the rows held pushed into the ghost rows and send them to the neighbours.
+  void start_halo(const P* dst) {
+    const Grid& g = storage_;
+    const std::size_t n = g.cells(), nx = static_cast<std::size_t>(g.nx);
+    auto pack = [&](const std::vector<HaloRow>& list, int ghost_row, std::vector<P>& buf) {
+      buf.resize(list.size() * nx);
+      for (std::size_t k = 0; k < list.size(); ++k)
+        std::memcpy(buf.data() + k * nx, dst + list[k].direction * n + g.index(0, ghost_row, list[k].z), nx * sizeof(P));
+    };
+    pack(halo_up_, g.ny - 1, send_up_);
+    pack(halo_down_, 0, send_down_);
+    recv_from_lower_.resize(send_up_.size());
+    recv_from_upper_.resize(send_down_.size());
+    const Slab& sl = spec_.slab;
+    comm().start_exchange({{sl.upper, kTagUp, send_up_.data(), send_up_.size() * sizeof(P)},
+                           {sl.lower, kTagDown, send_down_.data(), send_down_.size() * sizeof(P)}},
+                          {{sl.lower, kTagUp, recv_from_lower_.data(), recv_from_lower_.size() * sizeof(P)},
+                           {sl.upper, kTagDown, recv_from_upper_.data(), recv_from_upper_.size() * sizeof(P)}});
+  }
+
+  /// Wait for the neighbours' halo and put it into the first and last rows held.
+  void finish_halo(P* dst, int first, int last) {
+    comm().finish_exchange();
+    const Grid& g = storage_;
+    const std::size_t n = g.cells(), nx = static_cast<std::size_t>(g.nx);
+    auto unpack = [&](const std::vector<HaloRow>& list, int row, const std::vector<P>& buf) {
+      for (std::size_t k = 0; k < list.size(); ++k)
+        std::memcpy(dst + list[k].direction * n + g.index(0, row, list[k].z), buf.data() + k * nx, nx * sizeof(P));
+    };
+    unpack(halo_up_, first, recv_from_lower_);
+    unpack(halo_down_, last - 1, recv_from_upper_);
+  }
+
+  /// Collide and stream the storage rows y_lo .. y_hi - 1 (all z).
+  template <bool Field>
+  void sweep(const P* __restrict src, P* __restrict dst, const double* fld, int y_lo, int y_hi) {
+    const Grid g = storage_;
+    const std::size_t n = g.cells();
     const BoundarySpec& bs = spec_.boundary;
     const LatticeBoundary& boundary = *boundary_;
     const int nx = g.nx, ny = g.ny, nz = g.nz;
+    const bool wrap_y = !split();
 #pragma omp parallel for collapse(2) num_threads(threads_) if (parallel_) schedule(static)
     for (int z = 0; z < nz; ++z)
-      for (int y = 0; y < ny; ++y) {
+      for (int y = y_lo; y < y_hi; ++y) {
         std::ptrdiff_t off[kQ];
         int dx[kQ];
         T corr[kQ];
@@ -250,7 +318,7 @@ class Solver final : public LatticeSolver {
         #pragma GCC unroll 19
         for (int i = 0; i < kQ; ++i) {
           int yy = y + kCy[i];
-          yy = yy < 0 ? yy + ny : (yy >= ny ? yy - ny : yy);
+          if (wrap_y) yy = yy < 0 ? yy + ny : (yy >= ny ? yy - ny : yy);
           const int zz = z + kCz[i];
           if (zz < 0 || zz >= nz) {
             const BoundaryLink l = boundary.link(i, y, yy, z, zz, g, bs);
@@ -285,6 +353,8 @@ class Solver final : public LatticeSolver {
       }
   }
 
+  static constexpr int kTagUp = 101, kTagDown = 102;
+  std::vector<P> send_up_, send_down_, recv_from_lower_, recv_from_upper_;
   Populations<S> pop_;
   Op<T> op_;
   int threads_ = 1;

@@ -9,15 +9,15 @@ namespace aggflow::lbm {
 double couette_error(const LatticeSolver& s, double U, int skip) {
   const Grid& g = s.grid();
   double e = 0;
-  for (int z = skip; z < g.nz - skip; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        double rho;
-        std::array<double, 3> u;
-        s.node(g.index(x, y, z), rho, u);
-        double ex = 2.0 * U * z_centre(z, g.nz) / g.nz;
-        e = std::max({e, std::abs(u[0] - ex), std::abs(u[1]), std::abs(u[2])});
-      }
+  s.for_each_node([&](int, int, int z, std::size_t c) {
+    if (z < skip || z >= g.nz - skip) return;
+    double rho;
+    std::array<double, 3> u;
+    s.node(c, rho, u);
+    double ex = 2.0 * U * z_centre(z, g.nz) / g.nz;
+    e = std::max({e, std::abs(u[0] - ex), std::abs(u[1]), std::abs(u[2])});
+  });
+  s.comm().max(&e, 1);
   return e / std::abs(U);
 }
 
@@ -29,14 +29,13 @@ double poiseuille_exact(int k, int nz, double g, double nu) {
 double poiseuille_error(const LatticeSolver& s, double gx, double nu) {
   const Grid& g = s.grid();
   double e = 0, umax = g.nz * g.nz * gx / (8.0 * nu);
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        double rho;
-        std::array<double, 3> u;
-        s.node(g.index(x, y, z), rho, u);
-        e = std::max({e, std::abs(u[0] - poiseuille_exact(z, g.nz, gx, nu)), std::abs(u[1]), std::abs(u[2])});
-      }
+  s.for_each_node([&](int, int, int z, std::size_t c) {
+    double rho;
+    std::array<double, 3> u;
+    s.node(c, rho, u);
+    e = std::max({e, std::abs(u[0] - poiseuille_exact(z, g.nz, gx, nu)), std::abs(u[1]), std::abs(u[2])});
+  });
+  s.comm().max(&e, 1);
   return e / umax;
 }
 
@@ -53,15 +52,15 @@ NodeState taylor_green_state(int x, int y, int nx, int ny, double U0, double nu)
 }
 
 double rms_velocity(const LatticeSolver& s) {
-  const std::size_t n = s.grid().cells();
   double sum = 0;
-  for (std::size_t c = 0; c < n; ++c) {
+  s.for_each_node([&](int, int, int, std::size_t c) {
     double rho;
     std::array<double, 3> u;
     s.node(c, rho, u);
     sum += u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-  }
-  return std::sqrt(sum / static_cast<double>(n));
+  });
+  s.comm().sum(&sum, 1);
+  return std::sqrt(sum / static_cast<double>(s.grid().cells()));
 }
 
 void DecayFit::add(double t, double a) {

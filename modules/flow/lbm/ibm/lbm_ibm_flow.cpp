@@ -120,7 +120,7 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
   }
   lbm_->setup(model_scene_, s);
   const UnitMap& units = lbm_->units();
-  domain_ = {lbm_->solver().grid(), lbm_->solver().boundary().periodic_z()};
+  domain_ = stencil_domain(lbm_->solver());
   // Every sphere starts inside the box (centred on the origin): an aggregate larger than the lattice
   // would overlap its periodic images or cross the walls (issue 16: bad input, exit 2).
   const auto& grid = lbm_->solver().grid();
@@ -231,13 +231,49 @@ void LbmIbmFlow::interpolate() {
   // the uniform body force's half step acts on the velocity of this collision
   const Eigen::Vector3d half_uniform_force(0.5 * uf[0], 0.5 * uf[1], 0.5 * uf[2]);
   const long long n = static_cast<long long>(markers_.size());
+  rows_.assign(12 * markers_.size(), 0.0);
+#pragma omp parallel for schedule(static) num_threads(threads())
+  for (long long k = 0; k < n; ++k) {
+    const RowSums<4> r = node_moments_.interpolate_rows(stencils_[k], domain_);
+    std::copy(&r.v[0][0], &r.v[0][0] + 12, rows_.data() + 12 * k);
+  }
+  sum_over_ranks(rows_);
 #pragma omp parallel for schedule(static) num_threads(threads())
   for (long long k = 0; k < n; ++k) {
     Marker& m = markers_[k];
-    const Moments q = node_moments_.interpolate(stencils_[k], domain_);
+    RowSums<4> r;
+    std::copy(rows_.data() + 12 * k, rows_.data() + 12 * (k + 1), &r.v[0][0]);
+    const Moments q = moments_from_rows(r, weight_sum(stencils_[k], domain_));
     m.rho = q.rho;
     m.j = q.j + half_uniform_force;
   }
+}
+
+void LbmIbmFlow::sum_over_ranks(std::vector<double>& v) const {
+  // Each entry is one stencil row's sum, non-zero on the one rank that holds the row: the sum is exact.
+  if (domain_.split) lbm_->solver().comm().sum(v.data(), v.size());
+}
+
+/// The force field at every marker (over every rank's rows).
+std::vector<Eigen::Vector3d> LbmIbmFlow::field_at_markers(const double* field) {
+  const long long n = static_cast<long long>(markers_.size());
+  rows_.assign(9 * markers_.size(), 0.0);
+#pragma omp parallel for schedule(static) num_threads(threads())
+  for (long long k = 0; k < n; ++k) {
+    const RowSums<3> r = interpolate_field_rows(stencils_[k], domain_, field);
+    std::copy(&r.v[0][0], &r.v[0][0] + 9, rows_.data() + 9 * k);
+  }
+  sum_over_ranks(rows_);
+  std::vector<Eigen::Vector3d> f(markers_.size());
+#pragma omp parallel for schedule(static) num_threads(threads())
+  for (long long k = 0; k < n; ++k) {
+    RowSums<3> r;
+    std::copy(rows_.data() + 9 * k, rows_.data() + 9 * (k + 1), &r.v[0][0]);
+    const double wsum = weight_sum(stencils_[k], domain_);
+    const Eigen::Vector3d t(r.total(0), r.total(1), r.total(2));
+    f[k] = wsum > 0 ? Eigen::Vector3d(t / wsum) : t;
+  }
+  return f;
 }
 
 /// Zero the IBM's force field, rebuilt every lattice step: only spreading writes it, under the
@@ -325,10 +361,11 @@ void LbmIbmFlow::extra_forcing_passes(double* field) {
   const long long n = static_cast<long long>(markers_.size());
   for (int pass = 1; pass < iterations_; ++pass) {
     std::vector<Eigen::Vector3d> correction(markers_.size());
+    const std::vector<Eigen::Vector3d> f = field_at_markers(field);
 #pragma omp parallel for schedule(static) num_threads(threads())
     for (long long k = 0; k < n; ++k) {
       const Marker& m = markers_[k];
-      const Eigen::Vector3d u_fluid = (m.j + 0.5 * interpolate_field(stencils_[k], domain_, field)) / m.rho;
+      const Eigen::Vector3d u_fluid = (m.j + 0.5 * f[k]) / m.rho;
       correction[k] = 2.0 * m.area * m.rho * (m.velocity - u_fluid);
     }
     for (std::size_t k = 0; k < markers_.size(); ++k) {
@@ -342,9 +379,10 @@ void LbmIbmFlow::extra_forcing_passes(double* field) {
 void LbmIbmFlow::sample_marker_slip(const double* field) {
   if (markers_.empty() || lattice_steps_ % 50 != 0) return;
   max_marker_slip_ = 0;
+  const std::vector<Eigen::Vector3d> f = field_at_markers(field);
   for (std::size_t k = 0; k < markers_.size(); ++k) {
     const Marker& m = markers_[k];
-    const Eigen::Vector3d u_fluid = (m.j + 0.5 * interpolate_field(stencils_[k], domain_, field)) / m.rho;
+    const Eigen::Vector3d u_fluid = (m.j + 0.5 * f[k]) / m.rho;
     max_marker_slip_ = std::max(max_marker_slip_, (u_fluid - m.velocity).norm());
   }
 }
@@ -510,8 +548,8 @@ void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
   if (lattice_step) {
     t_ibm_ += secs(t_in, t_mid);
     t_lattice_ += secs(t_mid, t_after);
-    if (pert_ && field_interval_ > 0 && lbm_->solver().steps() % field_interval_ == 0)
-      pert_->write(lbm_->solver(), lbm_->solver().steps(), lbm_->lattice_time());
+    if (pert_index_wanted() && lbm_->solver().steps() % field_interval_ == 0)
+      write_perturbation(lbm_->solver().steps(), lbm_->lattice_time());
   }
   last_x_ = s.x;
   last_v_ = s.v;
@@ -610,12 +648,12 @@ void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   // The force field is restored with the lattice; clear it in full at the next lattice step (the
   // stencil cells of the last step are not saved).
   field_cleared_ = false;
-  if (pert_index_wanted()) saved_perturbation_ = FrameIndex::load(a.scope("perturbation"));
+  if (pert_index_wanted() && lbm_->solver().comm().root()) saved_perturbation_ = FrameIndex::load(a.scope("perturbation"));
 }
 
 std::vector<std::string> LbmIbmFlow::files() const {
   auto f = lbm_->files();
-  if (pert_index_wanted()) {
+  if (pert_index_wanted() && lbm_->solver().comm().root()) {
     const std::string name = p_.str("field_file") + "-perturbation";
     f.push_back(name + ".h5");
     f.push_back(name + ".xdmf");
@@ -626,11 +664,21 @@ std::vector<std::string> LbmIbmFlow::files() const {
 void LbmIbmFlow::open_files(bool resume) {
   lbm_->open_files(resume);
   if (!pert_index_wanted()) return;
-  pert_ = std::make_unique<PerturbationWriter>(out_dir_, p_.str("field_file") + "-perturbation", lbm_->output_region(),
+  if (lbm_->solver().comm().root())  // written once, by rank 0
+    pert_ = std::make_unique<PerturbationWriter>(out_dir_, p_.str("field_file") + "-perturbation", lbm_->output_region(),
                                                lbm_->solver().grid(), lbm_->units(),
                                                phys_.shear_rate, 2.0 * phys_.shear_rate * phys_.particle_radius,
                                                resume ? &saved_perturbation_ : nullptr);
-  if (!resume) pert_->write(lbm_->solver(), 0, 0.0);
+  if (!resume) write_perturbation(0, 0.0);
+}
+
+void LbmIbmFlow::write_perturbation(long long step, double time_s) {
+  if (pert_)
+    pert_->write(lbm_->solver(), step, time_s);
+  else if (lbm_->solver().split()) {  // send rank 0 this rank's rows
+    std::vector<double> rho, u;
+    lbm_->solver().fields(lbm_->output_region(), rho, u);
+  }
 }
 
 Eigen::Vector3d LbmIbmFlow::undisturbed_velocity(const Eigen::Vector3d& x) const {
@@ -650,13 +698,14 @@ Eigen::Vector3d LbmIbmFlow::owed_momentum() const {
 
 Eigen::Vector3d LbmIbmFlow::fluid_momentum() const {
   const LatticeSolver& sol = lbm_->solver();
-  const std::size_t n = sol.grid().cells();
   Eigen::Vector3d j = Eigen::Vector3d::Zero();
-  for (std::size_t cell = 0; cell < n; ++cell)
+  sol.for_each_node([&](int, int, int, std::size_t cell) {
     for (int i = 0; i < kQ; ++i) {
       const double f = sol.population(i, cell);
       j += f * Eigen::Vector3d(kCx[i], kCy[i], kCz[i]);
     }
+  });
+  sol.comm().sum(j.data(), 3);
   const UnitMap& units = lbm_->units();
   return j * (units.rho * std::pow(units.dx, 4) / units.dt);
 }
@@ -665,12 +714,13 @@ Eigen::Vector3d LbmIbmFlow::mean_fluid_velocity() const {
   const LatticeSolver& sol = lbm_->solver();
   const std::size_t n = sol.grid().cells();
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (std::size_t cell = 0; cell < n; ++cell) {
+  sol.for_each_node([&](int, int, int, std::size_t cell) {
     double rho;
     std::array<double, 3> v;
     sol.node(cell, rho, v);
     m += Eigen::Vector3d(v[0], v[1], v[2]);
-  }
+  });
+  sol.comm().sum(m.data(), 3);
   const UnitMap& units = lbm_->units();
   return m / static_cast<double>(n) * (units.dx / units.dt);
 }

@@ -100,6 +100,10 @@ class LbmIbmFlow final : public FlowModel {
   void place_markers(const ParticleState& s);
   void gather_node_moments();
   void interpolate();
+  void write_perturbation(long long step, double time_s);
+  /// Sum per-marker row sums over the ranks (split lattice; exact, each row has one owner).
+  void sum_over_ranks(std::vector<double>& v) const;
+  std::vector<Eigen::Vector3d> field_at_markers(const double* field);
   void clear_force_field(double* field);
   void linear_reaction();
   void forecast_motion(const ParticleState& s);
@@ -127,6 +131,7 @@ class LbmIbmFlow final : public FlowModel {
   std::vector<Marker> markers_;
   std::vector<MarkerStencil> stencils_;  ///< of markers_, this lattice step
   StencilDomain domain_;
+  std::vector<double> rows_;  ///< per-marker RowSums of an interpolation, summed over the ranks
   NodeMoments node_moments_;
   bool field_cleared_ = false;  ///< the force field has been zeroed in full once
   std::vector<ParticleCoupling> coupling_;

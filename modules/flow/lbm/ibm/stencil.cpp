@@ -4,6 +4,29 @@
 
 namespace aggflow::lbm::ibm {
 
+StencilDomain stencil_domain(const LatticeSolver& s) {
+  StencilDomain d;
+  d.grid = s.grid();
+  d.periodic_z = s.boundary().periodic_z();
+  d.storage = s.storage();
+  d.y_begin = s.y_begin();
+  d.y_end = s.y_end();
+  d.ghost = s.split() ? 1 : 0;
+  d.split = s.split();
+  return d;
+}
+
+double weight_sum(const MarkerStencil& s, const StencilDomain& d) {
+  double wsum = 0;
+  for (int c = 0; c < 3; ++c) {
+    const int z = s.z.first + c;
+    if (!d.periodic_z && (z < 0 || z >= d.grid.nz)) continue;
+    for (int b = 0; b < 3; ++b)
+      for (int a = 0; a < 3; ++a) wsum += s.x.w[a] * s.y.w[b] * s.z.w[c];
+  }
+  return wsum;
+}
+
 void NodeMoments::gather(const LatticeSolver& solver, const StencilDomain& d,
                          const std::vector<MarkerStencil>& stencils, int threads) {
   if (stamp_.size() != d.cells()) {
@@ -19,7 +42,7 @@ void NodeMoments::gather(const LatticeSolver& solver, const StencilDomain& d,
   previous_cells_.swap(cells_);
   cells_.clear();
   for (const auto& s : stencils)
-    for_each_stencil_node(s, d, [&](std::size_t cell, double) {
+    for_each_stencil_node(s, d, [&](std::size_t cell, double, int) {
       if (stamp_[cell] == epoch_) return;
       stamp_[cell] = epoch_;
       slot_[cell] = static_cast<std::uint32_t>(cells_.size());
@@ -41,35 +64,36 @@ void NodeMoments::gather(const LatticeSolver& solver, const StencilDomain& d,
   }
 }
 
-Moments NodeMoments::interpolate(const MarkerStencil& s, const StencilDomain& d) const {
-  double rho = 0, wsum = 0;
-  Eigen::Vector3d j = Eigen::Vector3d::Zero();
-  for_each_stencil_node(s, d, [&](std::size_t cell, double w) {
+RowSums<4> NodeMoments::interpolate_rows(const MarkerStencil& s, const StencilDomain& d) const {
+  RowSums<4> r;
+  for_each_stencil_node(s, d, [&](std::size_t cell, double w, int b) {
     const auto& q = moments_[slot_[cell]];
-    rho += w * q[0];
-    j += w * Eigen::Vector3d(q[1], q[2], q[3]);
-    wsum += w;
+    for (int k = 0; k < 4; ++k) r.v[b][k] += w * q[k];
   });
+  return r;
+}
+
+Moments moments_from_rows(const RowSums<4>& rows, double wsum) {
   Moments m;
-  m.rho = wsum > 0 ? rho / wsum : 1.0;
-  m.j = wsum > 0 ? Eigen::Vector3d(j / wsum) : Eigen::Vector3d::Zero();
+  m.rho = wsum > 0 ? rows.total(0) / wsum : 1.0;
+  m.j = wsum > 0 ? Eigen::Vector3d(rows.total(1) / wsum, rows.total(2) / wsum, rows.total(3) / wsum) : Eigen::Vector3d::Zero();
   return m;
 }
 
-Eigen::Vector3d interpolate_field(const MarkerStencil& s, const StencilDomain& d, const double* field) {
+RowSums<3> interpolate_field_rows(const MarkerStencil& s, const StencilDomain& d, const double* field) {
   const std::size_t n = d.cells();
-  Eigen::Vector3d r = Eigen::Vector3d::Zero();
-  double wsum = 0;
-  for_each_stencil_node(s, d, [&](std::size_t cell, double w) {
-    r += w * Eigen::Vector3d(field[cell], field[n + cell], field[2 * n + cell]);
-    wsum += w;
+  RowSums<3> r;
+  for_each_stencil_node(s, d, [&](std::size_t cell, double w, int b) {
+    r.v[b][0] += w * field[cell];
+    r.v[b][1] += w * field[n + cell];
+    r.v[b][2] += w * field[2 * n + cell];
   });
-  return wsum > 0 ? Eigen::Vector3d(r / wsum) : r;
+  return r;
 }
 
 void spread(const MarkerStencil& s, const StencilDomain& d, const Eigen::Vector3d& f, double* field) {
   const std::size_t n = d.cells();
-  for_each_stencil_node(s, d, [&](std::size_t cell, double w) {
+  for_each_stencil_node(s, d, [&](std::size_t cell, double w, int) {
     field[cell] += w * f.x();
     field[n + cell] += w * f.y();
     field[2 * n + cell] += w * f.z();

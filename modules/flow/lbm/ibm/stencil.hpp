@@ -5,6 +5,11 @@
 //
 // Periodic in x and y (and z when the lattice is periodic in z); next to a z wall the part of the
 // stencil beyond it is dropped, and the interpolations are renormalised by the weights inside.
+//
+// When the lattice is split over MPI ranks (slabs along y), each rank visits only the stencil nodes
+// of its rows: spreading writes its own cells, and an interpolation is summed per stencil row (the
+// three y rows of a stencil), so that the ranks' partial sums add up exactly (each row has one
+// owner) to the same value on every rank and for every number of ranks (RowSums).
 
 #include "modules/flow/lbm/ibm/roma_kernel.hpp"
 #include "modules/flow/lbm/lattice.hpp"
@@ -29,19 +34,27 @@ inline MarkerStencil stencil_at(const Eigen::Vector3d& pos) {
   return {roma_stencil(pos.x()), roma_stencil(pos.y()), roma_stencil(pos.z())};
 }
 
-/// The lattice the stencils lie on.
+/// The lattice the stencils lie on: the whole grid, and the rows of it this rank holds.
 struct StencilDomain {
-  Grid grid;
+  Grid grid;                 ///< the whole lattice
   bool periodic_z = false;
-  std::size_t cells() const { return grid.cells(); }
+  Grid storage;              ///< what this rank stores (its rows and ghost rows; the whole grid on one rank)
+  int y_begin = 0, y_end = 0, ghost = 0;
+  bool split = false;
+  std::size_t cells() const { return storage.cells(); }
+  std::size_t cell(int x, int y, int z) const { return storage.index(x, y - y_begin + ghost, z); }
 };
+
+/// The domain of a solver's lattice.
+StencilDomain stencil_domain(const LatticeSolver& s);
 
 inline int wrap(int i, int n) {
   i %= n;
   return i < 0 ? i + n : i;
 }
 
-/// Visit the nodes of a stencil with non-zero weight: f(cell, w), z slowest, x fastest.
+/// Visit the nodes of a stencil with non-zero weight that this rank holds: f(cell, w, b), b the
+/// stencil row (0..2 along y); z slowest, x fastest.
 template <class F>
 inline void for_each_stencil_node(const MarkerStencil& s, const StencilDomain& d, F&& f) {
   const Grid& g = d.grid;
@@ -51,14 +64,26 @@ inline void for_each_stencil_node(const MarkerStencil& s, const StencilDomain& d
     else if (z < 0 || z >= g.nz) continue;
     for (int b = 0; b < 3; ++b) {
       const int y = wrap(s.y.first + b, g.ny);
+      if (y < d.y_begin || y >= d.y_end) continue;
       for (int a = 0; a < 3; ++a) {
         const double w = s.x.w[a] * s.y.w[b] * s.z.w[c];
         if (w == 0.0) continue;
-        f(g.index(wrap(s.x.first + a, g.nx), y, z), w);
+        f(d.cell(wrap(s.x.first + a, g.nx), y, z), w, b);
       }
     }
   }
 }
+
+/// The sum of a stencil's weights inside the lattice (all ranks' nodes: it depends on z only).
+double weight_sum(const MarkerStencil& s, const StencilDomain& d);
+
+/// An interpolation summed per stencil row: v[b][k] is row b's sum of component k. This rank's rows
+/// only; the ranks' RowSums add up exactly, and total() sums the rows in a fixed order.
+template <int K>
+struct RowSums {
+  double v[3][K] = {};
+  double total(int k) const { return (v[0][k] + v[1][k]) + v[2][k]; }
+};
 
 /// Density and bare momentum j = sum_i f_i c_i, of a node or interpolated to a marker.
 struct Moments {
@@ -75,8 +100,9 @@ class NodeMoments {
   /// from the solver's current populations; the cells of the previous call become previous_cells().
   void gather(const LatticeSolver& solver, const StencilDomain& d, const std::vector<MarkerStencil>& stencils,
               int threads);
-  /// The moments interpolated to a stencil (its cells gathered by the last gather()).
-  Moments interpolate(const MarkerStencil& s, const StencilDomain& d) const;
+  /// The moments rho, jx, jy, jz of the stencil's rows this rank holds (its cells gathered by the
+  /// last gather()), not yet normalised.
+  RowSums<4> interpolate_rows(const MarkerStencil& s, const StencilDomain& d) const;
   /// The cells gathered by the last gather(), and by the one before.
   const std::vector<std::size_t>& cells() const { return cells_; }
   const std::vector<std::size_t>& previous_cells() const { return previous_cells_; }
@@ -89,8 +115,12 @@ class NodeMoments {
   std::vector<std::array<double, 4>> moments_;  ///< rho, jx, jy, jz of cells_
 };
 
-/// The force field (3 blocks of `cells` doubles: x, y, z) interpolated to a stencil.
-Eigen::Vector3d interpolate_field(const MarkerStencil& s, const StencilDomain& d, const double* field);
+/// The moments at a marker from its stencil's RowSums (over every rank) and weight sum.
+Moments moments_from_rows(const RowSums<4>& rows, double wsum);
+
+/// The force field (3 blocks of `cells` doubles: x, y, z) of the stencil's rows this rank holds,
+/// not yet normalised: the interpolation is sum / weight_sum over every rank's rows.
+RowSums<3> interpolate_field_rows(const MarkerStencil& s, const StencilDomain& d, const double* field);
 
 /// Spread the force f over a stencil into the force field.
 void spread(const MarkerStencil& s, const StencilDomain& d, const Eigen::Vector3d& f, double* field);

@@ -1,0 +1,189 @@
+// The lattice split over MPI ranks (docs/lbm.md, "Across machines with MPI"), through the command line
+// as a user runs it: `mpirun -np K aggflow run CONFIG`. The slabs change where a node is computed,
+// never how, and the immersed boundary sums its interpolations per stencil row, so 2 and 4 ranks give
+// one rank's results: the validation cases to round-off (bit for bit where no sum over the lattice
+// enters), the reduced LBM+IBM aggregate run's Df(t), trajectory and fluid fields bit for bit, and a
+// run stopped and resumed on 2 ranks continues to the same outputs. Runs are small (seconds).
+#include "shell.hpp"
+#include "temp_dir.hpp"
+
+#include "aggflow/hdf5.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+using aggflow::test::cli;
+using aggflow::test::sh;
+
+namespace {
+
+const std::string kSource = AGGFLOW_SOURCE_DIR;
+// One OpenMP thread per rank (2 cores); ASAN_OPTIONS: OpenMPI's own allocations are not ours.
+const std::string kMpirun = "OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=0 mpirun --allow-run-as-root --oversubscribe";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+
+std::vector<double> dataset(const fs::path& file, const std::string& name) {
+  aggflow::h5::File f(file.string(), aggflow::h5::File::Mode::ReadOnly);
+  return f.open_dataset(name).read_double();
+}
+
+/// Whether mpirun works here (it does in CI); else the test is skipped with a warning.
+bool mpirun_usable() {
+#if defined(__SANITIZE_ADDRESS__)
+  WARN("SKIPPED in the sanitizer build: MPI_Init of the (uninstrumented) OpenMPI under AddressSanitizer is not "
+       "what this build checks; the default build runs this test");
+  return false;
+#endif
+  auto probe = sh("mpirun --allow-run-as-root --oversubscribe -np 2 true");
+  if (probe.code != 0) WARN("SKIPPED: mpirun is not usable here (" << probe.out << ")");
+  return probe.code == 0;
+}
+
+/// `aggflow run ARGS` on `ranks` ranks (1: without mpirun) into `out`; requires exit 0.
+void run_on(int ranks, const std::string& args, const fs::path& out) {
+  const std::string cmd = (ranks == 1 ? std::string(AGGFLOW_CLI) : kMpirun + " -np " + std::to_string(ranks) + " " + AGGFLOW_CLI) +
+                          " -q run " + args + " --out " + out.string();
+  auto r = sh(cmd);
+  INFO(cmd << "\n" << r.out);
+  REQUIRE(r.code == 0);
+}
+
+}  // namespace
+
+TEST_CASE("lbm under mpirun: every lattice validation case on 2 and 4 ranks equals one rank's", "[lbm][mpi]") {
+  if (!mpirun_usable()) return;
+  const fs::path d = aggflow::test::unique_temp_dir("lbm-mpi-validation");
+  for (const char* c : {"couette", "couette-stress", "poiseuille", "taylor-green-16"}) {
+    const std::string cfg = kSource + "/configs/validation/" + c + ".yaml";
+    INFO(c);
+    run_on(1, cfg, d / c / "1");
+    const auto one = summary(d / c / "1");
+    REQUIRE(one["validation"]["passed"] == true);
+    for (int k : {2, 4}) {
+      INFO(k << " ranks");
+      const fs::path out = d / c / std::to_string(k);
+      run_on(k, cfg, out);
+      const auto s = summary(out);
+      CHECK(s["validation"]["passed"] == true);
+      const double a = one["validation"]["value"], b = s["validation"]["value"];
+      CHECK(std::abs(a - b) <= 1e-12 * std::abs(a));
+      // a maximum over the nodes is exact; only the Taylor-Green rms sums over the lattice
+      if (std::string(c) != "taylor-green-16") CHECK(a == b);
+      CHECK(s["lbm"]["mpi"]["ranks"] == k);
+      CHECK(s["lbm"]["lattice_steps"] == one["lbm"]["lattice_steps"]);
+      CHECK(s["lbm"]["mpi"]["halo_bytes_per_step_per_rank"].get<double>() > 0);
+      // the files are rank 0's alone
+      CHECK_FALSE(fs::exists(out / "checkpoint.rank-1.h5"));
+    }
+  }
+}
+
+TEST_CASE("lbm_ibm under mpirun: the reduced aggregate run on 2 and 4 ranks is one rank's, bit for bit", "[ibm][mpi]") {
+  if (!mpirun_usable()) return;
+  const fs::path d = aggflow::test::unique_temp_dir("lbm-ibm-mpi");
+  // 72 rows along y: 36 or 18 per rank; markers' stencils straddle the slab faces
+  const std::string args = kSource + "/configs/lbm-ibm-aggregate-reduced.yaml --set run.duration_strain=0.002 "
+                                     "--set run.sample_interval_strain=0.0005 --set flow.field_interval=100";
+  run_on(1, args, d / "1");
+  const std::string ds[] = {"fields/step_000000100/velocity", "fields/step_000000100/density"};
+  for (int k : {2, 4}) {
+    INFO(k << " ranks");
+    const fs::path out = d / std::to_string(k);
+    run_on(k, args, out);
+    CHECK(slurp(d / "1" / "timeseries.csv") == slurp(out / "timeseries.csv"));
+    CHECK(dataset(d / "1" / "trajectory.h5", "particles/aggregate/position/value") ==
+          dataset(out / "trajectory.h5", "particles/aggregate/position/value"));
+    for (const auto& name : ds) {
+      INFO(name);
+      CHECK(dataset(d / "1" / "fluid.h5", name) == dataset(out / "fluid.h5", name));
+    }
+    CHECK(dataset(d / "1" / "fluid-perturbation.h5", "fields/step_000000100/perturbation") ==
+          dataset(out / "fluid-perturbation.h5", "fields/step_000000100/perturbation"));
+    const auto s = summary(out);
+    CHECK(s["df_final"] == summary(d / "1")["df_final"]);
+    CHECK(s["lbm"]["mpi"]["slab_rows"].size() == static_cast<std::size_t>(k));
+  }
+  // an uneven split given in the config, and one that does not fit
+  run_on(2, args + " --set flow.slab_rows=[30,42]", d / "uneven");
+  CHECK(slurp(d / "1" / "timeseries.csv") == slurp(d / "uneven" / "timeseries.csv"));
+  auto bad = sh(kMpirun + " -np 2 " + AGGFLOW_CLI + " -q run " + args + " --set flow.slab_rows=[30,40] --out " +
+                (d / "bad").string());
+  CHECK(bad.code != 0);
+  CHECK_THAT(bad.out, Contains("flow.slab_rows sums to 70; the lattice has ny = 72 rows"));
+}
+
+TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one rank's outputs; other rank counts are refused", "[ibm][mpi][resume]") {
+  if (!mpirun_usable()) return;
+  const fs::path d = aggflow::test::unique_temp_dir("lbm-ibm-mpi-resume");
+  const std::string args = kSource + "/configs/lbm-ibm-aggregate-reduced.yaml --set run.duration_strain=0.006 "
+                                     "--set run.sample_interval_strain=0.0005 --set flow.field_interval=170";
+  run_on(1, args, d / "whole");
+  // SIGTERM to mpirun reaches both ranks; they agree on the step, each writes its checkpoint, exit 130
+  const fs::path out = d / "stopped";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open("/dev/null", O_WRONLY);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
+    // mpirun itself is the child: the signal goes to it, and it forwards it to the ranks
+    const std::string cmd = std::string("exec mpirun --allow-run-as-root --oversubscribe -np 2 ") + AGGFLOW_CLI +
+                            " -q run " + args + " --out " + out.string();
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // past the warm-up, into the run: a few rows of Df(t) written (mpirun kills ranks that take long
+  // to end after its SIGTERM, and the warm-up is one long first step)
+  const auto rows = [&] {
+    const std::string t = slurp(out / "timeseries.csv");
+    return std::count(t.begin(), t.end(), '\n');
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (rows() < 4 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGTERM);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  REQUIRE(fs::exists(out / "checkpoint.h5"));
+  REQUIRE(fs::exists(out / "checkpoint.rank-1.h5"));
+  CHECK(summary(out)["status"] == "interrupted");
+  // one rank cannot continue a lattice split in two
+  auto one = cli("resume " + out.string() + " -q");
+  CHECK(one.code == 2);
+  CHECK_THAT(one.out, Contains("resume on the same number of ranks"));
+  auto r = sh(kMpirun + " -np 2 " + AGGFLOW_CLI + " -q resume " + out.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(slurp(d / "whole" / "timeseries.csv") == slurp(out / "timeseries.csv"));
+  CHECK(dataset(d / "whole" / "trajectory.h5", "particles/aggregate/position/value") ==
+        dataset(out / "trajectory.h5", "particles/aggregate/position/value"));
+  CHECK(dataset(d / "whole" / "fluid.h5", "fields/step_000000170/velocity") ==
+        dataset(out / "fluid.h5", "fields/step_000000170/velocity"));
+  CHECK(summary(out)["checkpoint"]["resumed_at_step"].is_number_integer());
+  CHECK_FALSE(fs::exists(out / "checkpoint.h5"));
+  CHECK_FALSE(fs::exists(out / "checkpoint.rank-1.h5"));
+}

@@ -1,0 +1,108 @@
+#!/bin/bash
+# Strong and weak scaling of the lattice split over MPI ranks (docs/benchmarks-lbm.md, "MPI").
+#
+#   tools/bench/mpi_scaling.sh OUTDIR [--build DIR] [--steps N]
+#
+# Runs `aggflow run` on the lattice benchmarks (configs/bench/lattice-128.yaml, lattice-200.yaml,
+# moving walls, double precision) with 1 rank x 1 thread, 1 rank x 2 threads, 2 ranks x 1 thread and
+# (oversubscribed, for correctness only) 4 ranks x 1 thread; weak scaling with 128 x 64 x 128 nodes
+# per rank; and the reduced LBM+IBM aggregate run (configs/lbm-ibm-aggregate-reduced.yaml, strain
+# 0.01) on 1 and 2 ranks. Every figure of a table comes from the same invocation (one machine, one
+# moment). Writes OUTDIR/mpi_scaling.md (tables) and OUTDIR/mpi_scaling.json.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build="$root/build"
+out=""
+steps=40
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build) build=$2; shift 2 ;;
+    --steps) steps=$2; shift 2 ;;
+    *) out=$1; shift ;;
+  esac
+done
+[ -n "$out" ] || { echo "usage: $0 OUTDIR [--build DIR] [--steps N]" >&2; exit 2; }
+[ -x "$build/aggflow" ] || { echo "$build/aggflow is not built" >&2; exit 2; }
+mkdir -p "$out"
+mpirun="mpirun --allow-run-as-root --oversubscribe"
+dt=1e-9
+dur=$(python3 -c "print($steps * $dt)")
+
+run() {  # name ranks threads config [--set ...]
+  local name=$1 k=$2 t=$3 cfg=$4
+  shift 4
+  local dir="$out/runs/$name"
+  rm -rf "$dir"
+  local cmd=("$build/aggflow" -q run "$cfg" --out "$dir" --set run.threads="$t" "$@")
+  if [ "$k" -gt 1 ]; then
+    OMP_NUM_THREADS=$t $mpirun -np "$k" "${cmd[@]}" >/dev/null 2>&1
+  else
+    OMP_NUM_THREADS=$t "${cmd[@]}" >/dev/null 2>&1
+  fi
+  echo "$name $k $t"
+}
+
+for n in 128 200; do
+  cfg="$root/configs/bench/lattice-$n.yaml"
+  for kt in "1 1" "1 2" "2 1" "4 1"; do
+    set -- $kt
+    run "strong-$n-${1}x$2" "$1" "$2" "$cfg" --set run.duration_s="$dur"
+  done
+done
+for k in 1 2; do
+  run "weak-${k}x1" "$k" 1 "$root/configs/bench/lattice-128.yaml" --set run.duration_s="$dur" --set flow.ny=$((64 * k))
+done
+for kt in "1 1" "1 2" "2 1"; do
+  set -- $kt
+  run "ibm-${1}x$2" "$1" "$2" "$root/configs/lbm-ibm-aggregate-reduced.yaml" --set run.duration_strain=0.01 \
+    --set run.sample_interval_strain=0.0025 --set flow.field_interval=0 --set 'outputs=[]'
+done
+
+python3 - "$out" <<'PY'
+import json, os, platform, subprocess, sys
+out = sys.argv[1]
+def load(name):
+    with open(os.path.join(out, "runs", name, "summary.json")) as f:
+        return json.load(f)
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+rows, data = [], {}
+lines = [f"Machine: {cpu}, {os.cpu_count()} cores; one invocation of tools/bench/mpi_scaling.sh "
+         f"(load average at the end {os.getloadavg()[0]:.2f}).", ""]
+def table(title, names):
+    lines.append(f"### {title}")
+    lines.append("")
+    lines.append("| run | ranks x threads | grid | MLUPS total | MLUPS per rank | halo MB per step per rank | halo wait, % of step (rank 0) | status |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    for n in names:
+        s = load(n)
+        m = s["lbm"].get("mpi", {})
+        k = m.get("ranks", 1)
+        g = "x".join(str(v) for v in s["lbm"]["grid"])
+        wait = 100 * m["halo_wait_s_rank0"] / m["step_s_rank0"] if m.get("step_s_rank0") else 0.0
+        t = s["threads"]
+        lines.append(f"| {n} | {k} x {t} | {g} | {s['mlups']:.1f} | {s['mlups'] / k:.1f} | "
+                     f"{m.get('halo_bytes_per_step_per_rank', 0) / 1e6:.2f} | {wait:.1f} | {s['status']} |")
+        data[n] = {"ranks": k, "threads": t, "grid": s["lbm"]["grid"], "mlups": s["mlups"],
+                   "mpi": m, "status": s["status"]}
+    lines.append("")
+table("Strong scaling, 128^3", [f"strong-128-{kt}" for kt in ("1x1", "1x2", "2x1", "4x1")])
+table("Strong scaling, 200^3", [f"strong-200-{kt}" for kt in ("1x1", "1x2", "2x1", "4x1")])
+table("Weak scaling, 128 x 64 x 128 nodes per rank", ["weak-1x1", "weak-2x1"])
+lines.append("### LBM+IBM, reduced aggregate run (72^3, 50 particles, strain 0.01)")
+lines.append("")
+lines.append("| run | ranks x threads | MLUPS total | MLUPS per rank | lattice s per lattice step | IBM s per lattice step | DEM s per lattice step | wall s |")
+lines.append("|---|---|---|---|---|---|---|---|")
+for n in ("ibm-1x1", "ibm-1x2", "ibm-2x1"):
+    s = load(n)
+    k = s["lbm"].get("mpi", {}).get("ranks", 1)
+    c = s["ibm"]["cost_per_lattice_step_s"]
+    lines.append(f"| {n} | {k} x {s['threads']} | {s['mlups']:.1f} | {s['mlups'] / k:.1f} | {c['lattice']:.4f} | "
+                 f"{c['ibm']:.4f} | {c['dem']:.5f} | {s['wall_time_s']:.1f} |")
+    data[n] = {"ranks": k, "mlups": s["mlups"], "cost": c, "wall_s": s["wall_time_s"], "df_final": s["df_final"]}
+same = len({data[n]["df_final"] for n in ("ibm-1x1", "ibm-1x2", "ibm-2x1")}) == 1
+lines.append("")
+lines.append(f"Df at the end identical on every layout: {same}.")
+open(os.path.join(out, "mpi_scaling.md"), "w").write("\n".join(lines) + "\n")
+json.dump({"machine": cpu, "runs": data}, open(os.path.join(out, "mpi_scaling.json"), "w"), indent=1)
+print("\n".join(lines))
+PY
