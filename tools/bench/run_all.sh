@@ -105,6 +105,7 @@ part stability "$PY" "$root/tools/stability_stress.py" --aggflow "$agg" --out "$
 part ibm "$agg" run "$root/configs/lbm-ibm-aggregate-reduced.yaml" --set run.threads=1 --set flow.field_interval=0 \
   --set outputs=[] --out "$out/ibm-reduced"
 part ibm_scaling ibm_scaling
+part mpi_scaling "$root/tools/bench/mpi_scaling.sh" "$out/mpi-scaling" --build "$build"
 part reference reference
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$out/machine.txt"
 echo "run_all.sh: results in $out" >&2
