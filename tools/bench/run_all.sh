@@ -18,6 +18,7 @@
 #   stability      tools/stability_stress.py                              (~1 min)
 #   ibm            configs/lbm-ibm-aggregate-reduced.yaml, 1 thread       (~2 min)
 #   ibm_scaling    the same aggregate in boxes of 16 ... 40 Rp, strain 0.002 (domain size)  (~2 min)
+#   mpi_scaling    the lattice over 1, 2, 4 MPI ranks: strong, weak, LBM+IBM (tools/bench/mpi_scaling.sh) (~2 min)
 #   reference      configs/reference.yaml in full: as shipped, the study's update at 2e-9 and 1e-9 s (~9 min)
 # Run it on a quiet machine: the parts run one after the other and nothing else should run.
 set -uo pipefail
