@@ -73,55 +73,48 @@ void run_on(int ranks, const std::string& args, const fs::path& out) {
 
 }  // namespace
 
+namespace {
+/// Validation case `name` (configs/validation/NAME.yaml) on 1, 2 and 4 ranks: it passes on each and
+/// the validation value of 2 and 4 ranks equals 1 rank's, exactly or (`exact` false: the value
+/// divides by a sum over the lattice) within 1e-12.
+void check_validation_across_ranks(const fs::path& d, const std::string& name, bool exact) {
+  const std::string cfg = kSource + "/configs/validation/" + name + ".yaml";
+  INFO(name);
+  run_on(1, cfg, d / name / "1");
+  const auto one = summary(d / name / "1");
+  REQUIRE(one["validation"]["passed"] == true);
+  for (int k : {2, 4}) {
+    INFO(k << " ranks");
+    const fs::path out = d / name / std::to_string(k);
+    run_on(k, cfg, out);
+    const auto s = summary(out);
+    CHECK(s["validation"]["passed"] == true);
+    const double a = one["validation"]["value"], b = s["validation"]["value"];
+    CHECK(std::abs(a - b) <= 1e-12 * std::abs(a));
+    if (exact) CHECK(a == b);
+    CHECK(s["lbm"]["mpi"]["ranks"] == k);
+    CHECK(s["lbm"]["lattice_steps"] == one["lbm"]["lattice_steps"]);
+    CHECK(s["lbm"]["mpi"]["halo_bytes_per_step_per_rank"].get<double>() > 0);
+    CHECK_FALSE(fs::exists(out / "checkpoint.rank-1.h5"));  // a finished run keeps no checkpoint
+  }
+}
+}  // namespace
+
 TEST_CASE("lbm under mpirun: every lattice validation case on 2 and 4 ranks equals one rank's", "[lbm][mpi]") {
   if (!mpirun_usable()) return;
   const fs::path d = aggflow::test::unique_temp_dir("lbm-mpi-validation");
-  for (const char* c : {"couette", "couette-stress", "poiseuille", "taylor-green-16", "taylor-green-32"}) {
-    const std::string cfg = kSource + "/configs/validation/" + c + ".yaml";
-    INFO(c);
-    run_on(1, cfg, d / c / "1");
-    const auto one = summary(d / c / "1");
-    REQUIRE(one["validation"]["passed"] == true);
-    for (int k : {2, 4}) {
-      INFO(k << " ranks");
-      const fs::path out = d / c / std::to_string(k);
-      run_on(k, cfg, out);
-      const auto s = summary(out);
-      CHECK(s["validation"]["passed"] == true);
-      const double a = one["validation"]["value"], b = s["validation"]["value"];
-      CHECK(std::abs(a - b) <= 1e-12 * std::abs(a));
-      // a maximum over the nodes is exact; only the Taylor-Green rms sums over the lattice
-      if (std::string(c).rfind("taylor-green", 0) != 0) CHECK(a == b);
-      CHECK(s["lbm"]["mpi"]["ranks"] == k);
-      CHECK(s["lbm"]["lattice_steps"] == one["lbm"]["lattice_steps"]);
-      CHECK(s["lbm"]["mpi"]["halo_bytes_per_step_per_rank"].get<double>() > 0);
-      // the files are rank 0's alone
-      CHECK_FALSE(fs::exists(out / "checkpoint.rank-1.h5"));
-    }
-  }
+  // a maximum over the nodes is exact; the Taylor-Green rms sums over the lattice
+  for (const char* c : {"couette", "couette-stress", "poiseuille"}) check_validation_across_ranks(d, c, true);
+  for (const char* c : {"taylor-green-16", "taylor-green-32"}) check_validation_across_ranks(d, c, false);
 }
 
 TEST_CASE("lbm_ibm under mpirun: every coupling validation case on 2 and 4 ranks equals one rank's", "[ibm][mpi]") {
   if (!mpirun_usable()) return;
   const fs::path d = aggflow::test::unique_temp_dir("ibm-mpi-validation");
-  for (const char* c : {"ibm-drag-chi025", "ibm-drag-chi050", "ibm-torque", "ibm-spin", "ibm-advection"}) {
-    const std::string cfg = kSource + "/configs/validation/" + c + ".yaml";
-    INFO(c);
-    run_on(1, cfg, d / c / "1");
-    const auto one = summary(d / c / "1");
-    REQUIRE(one["validation"]["passed"] == true);
-    for (int k : {2, 4}) {
-      INFO(k << " ranks");
-      run_on(k, cfg, d / c / std::to_string(k));
-      const auto s = summary(d / c / std::to_string(k));
-      CHECK(s["validation"]["passed"] == true);
-      // the drag factor divides by the mean fluid velocity, a sum over the lattice (round-off);
-      // the torque, spin and advection come from the replicated particles (exact)
-      const double a = one["validation"]["value"], b = s["validation"]["value"];
-      CHECK(std::abs(a - b) <= 1e-12 * std::abs(a));
-      if (std::string(c).rfind("ibm-drag", 0) != 0) CHECK(a == b);
-    }
-  }
+  // the drag factor divides by the mean fluid velocity, a sum over the lattice (round-off); the
+  // torque, spin and advection come from the replicated particles (exact)
+  for (const char* c : {"ibm-drag-chi025", "ibm-drag-chi050"}) check_validation_across_ranks(d, c, false);
+  for (const char* c : {"ibm-torque", "ibm-spin", "ibm-advection"}) check_validation_across_ranks(d, c, true);
 }
 
 TEST_CASE("lbm_ibm under mpirun: the reduced aggregate run on 2 and 4 ranks is one rank's, bit for bit", "[ibm][mpi]") {

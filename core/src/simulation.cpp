@@ -190,7 +190,9 @@ void Simulation::setup() {
            bonds_json_.contains("fn_max_N") ? fmt::format(" | (Fn)max {:g} N", bonds_json_["fn_max_N"].get<double>())
                                             : std::string());
   for (const auto& n : scene_.notes) log.info("note: {}", n);
-  if (scene_.comm->size() > 1) log.info("MPI: {} ranks; rank 0 writes the run's files", scene_.comm->size());
+  if (scene_.comm->size() > 1)
+    log.info("MPI: {} ranks; rank 0 writes the run's files. A lattice flow (lbm, lbm_ibm) splits its lattice over "
+             "them; the particles, and any other flow, run whole on every rank (docs/lbm.md)", scene_.comm->size());
 }
 
 std::string Simulation::checkpoint_file(int rank) {

@@ -315,10 +315,8 @@ void LbmFlow::write_fields(long long step, double time_s) {
   // Rank 0 writes; split over ranks, the others send it their rows (fields() gathers them).
   if (writer_)
     writer_->write(*solver_, step, time_s);
-  else if (solver_->split()) {
-    std::vector<double> rho, u;
-    solver_->fields(field_region_, rho, u);
-  }
+  else if (solver_->split())
+    solver_->send_fields(field_region_);
 }
 
 void LbmFlow::warmup_step() {

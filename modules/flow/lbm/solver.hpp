@@ -89,6 +89,11 @@ class LatticeSolver {
   /// Density (n) and velocity (3n, interleaved) on a region of the whole lattice, z slowest, x fastest.
   /// Split over ranks, every rank calls it and rank 0 receives the region (the others get empty vectors).
   void fields(const Region& r, std::vector<double>& rho, std::vector<double>& u) const;
+  /// A rank other than 0's part in a fields() call whose result only rank 0 writes.
+  void send_fields(const Region& r) const {
+    std::vector<double> rho, u;
+    fields(r, rho, u);
+  }
   /// Sums over the whole lattice (over every rank when split; every rank calls it).
   virtual LatticeTotals totals() const = 0;
   /// Population f_i (not the deviation) of a cell, current (post-streaming) lattice.

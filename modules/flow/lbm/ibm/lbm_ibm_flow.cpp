@@ -675,10 +675,8 @@ void LbmIbmFlow::open_files(bool resume) {
 void LbmIbmFlow::write_perturbation(long long step, double time_s) {
   if (pert_)
     pert_->write(lbm_->solver(), step, time_s);
-  else if (lbm_->solver().split()) {  // send rank 0 this rank's rows
-    std::vector<double> rho, u;
-    lbm_->solver().fields(lbm_->output_region(), rho, u);
-  }
+  else if (lbm_->solver().split())
+    lbm_->solver().send_fields(lbm_->output_region());
 }
 
 Eigen::Vector3d LbmIbmFlow::undisturbed_velocity(const Eigen::Vector3d& x) const {
