@@ -70,6 +70,15 @@ int report(const std::exception& e) {
   return 1;
 }
 
+/// The run's communicator: MPI_Init under mpirun (the first call of world()), then this program's
+/// signal handlers again, since MPI_Init may install its own.
+const Communicator& start_world() {
+  const Communicator& comm = world();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  return comm;
+}
+
 /// Under mpirun: MPI_Finalize however main returns.
 struct FinalizeWorld {
   ~FinalizeWorld() { finalize_world(); }
@@ -208,9 +217,7 @@ int main(int argc, char** argv) {
       return run_batch_command(*sweep ? sweep_command : compare_command, batch_args);
     }
     if (*resume) {
-      world();  // MPI_Init (under mpirun) before anything else
-      std::signal(SIGINT, on_signal);  // again: MPI_Init may install its own handlers
-      std::signal(SIGTERM, on_signal);
+      start_world();
       return resume_command(out_dir, reg, log_level, quiet);
     }
     LoadOptions opt;
@@ -221,9 +228,7 @@ int main(int argc, char** argv) {
       load_plugins_from_env(reg);
       return validate_command({config, sets, plugins, quiet}, reg);
     }
-    const Communicator& comm = world();  // MPI_Init under mpirun: the lattice is split over the ranks
-    std::signal(SIGINT, on_signal);       // again: MPI_Init may install its own handlers
-    std::signal(SIGTERM, on_signal);
+    const Communicator& comm = start_world();  // under mpirun the lattice is split over the ranks
     fs::path out = out_dir.empty() ? fs::path("out") / fs::path(config).stem() : fs::path(out_dir);
     std::error_code ec;
     fs::create_directories(out, ec);
@@ -244,10 +249,7 @@ int main(int argc, char** argv) {
     // them the same way, and rank 0 reports it; one that a rank meets alone (a file it cannot
     // write) would leave the others waiting, so it stops them all.
     const bool shared = dynamic_cast<const ConfigError*>(&e) || dynamic_cast<const NumericalError*>(&e);
-    if (shared) {
-      const int code = world().root() ? report(e) : (dynamic_cast<const Error*>(&e) ? dynamic_cast<const Error*>(&e)->exit_code() : 1);
-      return code;
-    }
+    if (shared) return world().root() ? report(e) : static_cast<const Error&>(e).exit_code();  // both are Errors
     std::cerr << "[rank " << world().rank() << "] ";
     const int code = report(e);
     world().abort(code);

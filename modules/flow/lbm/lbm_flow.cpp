@@ -211,8 +211,8 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
 }
 
 Slab LbmFlow::make_slab(const Communicator& comm, const Grid& grid) {
-  // Slabs along y: x and y are periodic, so no rank but the whole set touches a boundary, and every
-  // rank keeps the z walls and the shear forcing of its rows.
+  // Slabs along y: x and y are periodic, so no slab face is a boundary, and every rank keeps the z
+  // walls and the shear forcing of its own rows.
   const int k = comm.size();
   const auto& rows = p_.real_list("slab_rows");
   if (k == 1) {

@@ -117,7 +117,6 @@ class LatticeSolver {
   /// The rows of the whole lattice this rank holds: y_begin() <= y < y_end().
   int y_begin() const { return y_begin_; }
   int y_end() const { return y_end_; }
-  bool owns(int y) const { return y >= y_begin_ && y < y_end_; }
   /// The storage cell of a node this rank holds (global coordinates).
   std::size_t cell_of(int x, int y, int z) const { return storage_.index(x, y - y_begin_ + ghost_, z); }
   /// Visit every node this rank holds: f(x, y, z, cell), global coordinates, z slowest.
