@@ -73,8 +73,10 @@ void LatticeSolver::fields(const Region& r, std::vector<double>& rho, std::vecto
   std::vector<std::uint8_t> bytes(2 * sizeof(int) + (my_rho.size() + my_u.size()) * sizeof(double));
   std::memcpy(bytes.data(), &mine.lo[1], sizeof(int));
   std::memcpy(bytes.data() + sizeof(int), &mine.hi[1], sizeof(int));
-  std::memcpy(bytes.data() + 2 * sizeof(int), my_rho.data(), my_rho.size() * sizeof(double));
-  std::memcpy(bytes.data() + 2 * sizeof(int) + my_rho.size() * sizeof(double), my_u.data(), my_u.size() * sizeof(double));
+  if (!my_rho.empty()) {  // (memcpy from an empty vector's null data is undefined even for 0 bytes)
+    std::memcpy(bytes.data() + 2 * sizeof(int), my_rho.data(), my_rho.size() * sizeof(double));
+    std::memcpy(bytes.data() + 2 * sizeof(int) + my_rho.size() * sizeof(double), my_u.data(), my_u.size() * sizeof(double));
+  }
   std::vector<std::vector<std::uint8_t>> all;
   comm().gather(bytes, all);
   rho.clear();
