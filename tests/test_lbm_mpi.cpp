@@ -34,7 +34,8 @@ namespace {
 
 const std::string kSource = AGGFLOW_SOURCE_DIR;
 // One OpenMP thread per rank (2 cores); ASAN_OPTIONS: OpenMPI's own allocations are not ours.
-const std::string kMpirun = "OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=0 mpirun --allow-run-as-root --oversubscribe";
+const std::string kMpirunArgs = "mpirun --allow-run-as-root --oversubscribe";
+const std::string kMpirun = "OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=0 " + kMpirunArgs;
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -57,7 +58,7 @@ bool mpirun_usable() {
        "what this build checks; the default build runs this test");
   return false;
 #endif
-  auto probe = sh("mpirun --allow-run-as-root --oversubscribe -np 2 true");
+  auto probe = sh(kMpirunArgs + " -np 2 true");
   if (probe.code != 0) WARN("SKIPPED: mpirun is not usable here (" << probe.out << ")");
   return probe.code == 0;
 }
@@ -167,7 +168,7 @@ TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one ra
     setenv("OMP_NUM_THREADS", "1", 1);
     setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
     // mpirun itself is the child: the signal goes to it, and it forwards it to the ranks
-    const std::string cmd = std::string("exec mpirun --allow-run-as-root --oversubscribe -np 2 ") + AGGFLOW_CLI +
+    const std::string cmd = "exec " + kMpirunArgs + " -np 2 " + AGGFLOW_CLI +
                             " -q run " + args + " --out " + out.string();
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);

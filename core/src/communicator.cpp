@@ -15,17 +15,8 @@
 namespace aggflow {
 
 void Communicator::start_exchange(const std::vector<Message>& sends, const std::vector<Message>& receives) const {
-  // One rank: a message to oneself is a copy (tags pair sends with receives).
-  for (const auto& r : receives) {
-    bool found = false;
-    for (const auto& s : sends)
-      if (s.tag == r.tag && s.bytes == r.bytes) {
-        std::memcpy(r.data, s.data, r.bytes);
-        found = true;
-        break;
-      }
-    if (!found) throw Error("communicator: a receive has no matching send on one rank");
-  }
+  // One rank has no neighbours: a lattice on one rank is not split, so nothing exchanges.
+  if (!sends.empty() || !receives.empty()) throw Error("communicator: a point-to-point exchange needs several MPI ranks");
 }
 
 void Communicator::gather(const std::vector<std::uint8_t>& mine, std::vector<std::vector<std::uint8_t>>& out) const {

@@ -2,7 +2,7 @@
 // run (docs/benchmarks-lbm.md).
 //
 //   bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single,half] [--collision eggels_somers]
-//             [--min-time 0.5] [--no-aa] [--json FILE]
+//             [--min-time 0.5] [--no-aa] [--copy19] [--json FILE]
 //
 // Bound: B_copy / (2 * 19 * sizeof(T)), B_copy the best STREAM-like copy rate (a[i] = b[i], counted
 // as 2 * 8 bytes per element, the STREAM convention) with the same thread count, and 2 * 19 values
@@ -65,6 +65,30 @@ double copy_bandwidth(int threads, std::size_t n, bool scale = false) {
     best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   return 16.0 * static_cast<double>(n) / best;
+}
+
+/// The sweep's memory access without its arithmetic (`--copy19`): 19 arrays of m doubles, `stride`
+/// apart, copied into 19 others in one loop (38 concurrent streams, as in a cell update); bytes/s in
+/// the copy's convention (16 per element). With a stride that is a multiple of 4 KiB the 38 streams
+/// alias in the caches; padded, they do not (docs/benchmarks-lbm.md, "Issue 15").
+double streams19_bandwidth(int threads, std::size_t m, std::size_t stride) {
+  AlignedArray<double> a(19 * stride), b(19 * stride);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long j = 0; j < static_cast<long long>(m); ++j)
+    for (std::size_t i = 0; i < 19; ++i) a[i * stride + j] = 1.0, b[i * stride + j] = 0.0;
+  double best = 1e300;
+  for (int rep = 0; rep < 6; ++rep) {
+    auto t0 = Clock::now();
+    const double* __restrict pa = a.data();
+    double* __restrict pb = b.data();
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (long long j = 0; j < static_cast<long long>(m); ++j) {
+      #pragma GCC unroll 19
+      for (std::size_t i = 0; i < 19; ++i) pb[i * stride + j] = pa[i * stride + j];
+    }
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  return 16.0 * 19.0 * static_cast<double>(m) / best;
 }
 
 /// AA-pattern sweep (Bailey et al. 2009), periodic box, in place on one lattice.
@@ -223,7 +247,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sizes{"64", "128", "200"}, threads{"1", "2"}, precs{"double", "single"};
   std::string collision = "eggels_somers", json_out;
   double min_time = 0.5;
-  bool aa = true;
+  bool aa = true, copy19 = false;
   for (int a = 1; a < argc; ++a) {
     std::string k = argv[a];
     auto next = [&]() -> std::string {
@@ -239,11 +263,12 @@ int main(int argc, char** argv) {
     else if (k == "--collision") collision = next();
     else if (k == "--min-time") min_time = std::stod(next());
     else if (k == "--no-aa") aa = false;
+    else if (k == "--copy19") copy19 = true;
     else if (k == "--json") json_out = next();
     else {
       fmt::print(stderr,
                  "usage: bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single,half] [--collision "
-                 "eggels_somers|bgk|trt] [--min-time S] [--no-aa] [--json FILE]\n");
+                 "eggels_somers|bgk|trt] [--min-time S] [--no-aa] [--copy19] [--json FILE]\n");
       return k == "--help" || k == "-h" ? 0 : 2;
     }
   }
@@ -257,6 +282,12 @@ int main(int argc, char** argv) {
     bw_scale.push_back(copy_bandwidth(std::stoi(t), std::size_t(1) << 26, true));
     fmt::print("copy bandwidth, {} thread(s): {:.2f} GB/s; Scale (ordinary stores): {:.2f} GB/s\n", t, bw.back() * 1e-9,
                bw_scale.back() * 1e-9);
+    if (copy19) {
+      const std::size_t m = std::size_t(1) << 22;  // 19 x 32 MiB per side: a stride of 8 x 4 KiB lines
+      const double plain = streams19_bandwidth(std::stoi(t), m, m), padded = streams19_bandwidth(std::stoi(t), m, m + 72);
+      fmt::print("  19 arrays into 19 at once: {:.2f} GB/s ({:.0f} % of the copy) with a 4 KiB-multiple stride, {:.2f} GB/s "
+                 "({:.0f} %) padded by 576 B\n", plain * 1e-9, 100 * plain / bw.back(), padded * 1e-9, 100 * padded / bw.back());
+    }
   }
   fmt::print("\n{:>5} {:>7} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>10} {:>6}\n", "size", "threads", "precision",
              "scheme", "MLUPS", "bound", "% bound", "% Scale", "GB/s eff", "cpu%");

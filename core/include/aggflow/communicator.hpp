@@ -31,7 +31,8 @@ class Communicator {
     std::size_t bytes = 0;
   };
   /// Start the sends and receives (non-blocking); finish_exchange() waits for all of them. The
-  /// buffers must stay valid until then. One exchange at a time per communicator.
+  /// buffers must stay valid until then. One exchange at a time per communicator (the serial one
+  /// has no neighbours and refuses any message).
   virtual void start_exchange(const std::vector<Message>& sends, const std::vector<Message>& receives) const;
   virtual void finish_exchange() const {}
   /// Every rank's bytes, on rank 0 (out[r] = rank r's; empty elsewhere).

@@ -217,9 +217,13 @@ void LbmIbmFlow::place_markers(const ParticleState& s) {
   for (std::size_t p = 0; p < s.size(); ++p)
     centre[p] = s.x[p] / dx + Eigen::Vector3d(0.5 * g.nx - 0.5, 0.5 * g.ny - 0.5, 0.5 * g.nz - 0.5);
   stencils_.resize(markers_.size());
+  weight_sums_.resize(markers_.size());
   const long long n = static_cast<long long>(markers_.size());
 #pragma omp parallel for schedule(static) num_threads(threads())
-  for (long long k = 0; k < n; ++k) stencils_[k] = stencil_at(centre[markers_[k].particle] + markers_[k].offset);
+  for (long long k = 0; k < n; ++k) {
+    stencils_[k] = stencil_at(centre[markers_[k].particle] + markers_[k].offset);
+    weight_sums_[k] = weight_sum(stencils_[k], domain_);  // every interpolation of this step divides by it
+  }
 }
 
 /// The moments of every node under a stencil, once per node.
@@ -243,7 +247,7 @@ void LbmIbmFlow::interpolate() {
     Marker& m = markers_[k];
     RowSums<4> r;
     std::copy(rows_.data() + 12 * k, rows_.data() + 12 * (k + 1), &r.v[0][0]);
-    const Moments q = moments_from_rows(r, weight_sum(stencils_[k], domain_));
+    const Moments q = moments_from_rows(r, weight_sums_[k]);
     m.rho = q.rho;
     m.j = q.j + half_uniform_force;
   }
@@ -269,7 +273,7 @@ std::vector<Eigen::Vector3d> LbmIbmFlow::field_at_markers(const double* field) {
   for (long long k = 0; k < n; ++k) {
     RowSums<3> r;
     std::copy(rows_.data() + 9 * k, rows_.data() + 9 * (k + 1), &r.v[0][0]);
-    const double wsum = weight_sum(stencils_[k], domain_);
+    const double wsum = weight_sums_[k];
     const Eigen::Vector3d t(r.total(0), r.total(1), r.total(2));
     f[k] = wsum > 0 ? Eigen::Vector3d(t / wsum) : t;
   }

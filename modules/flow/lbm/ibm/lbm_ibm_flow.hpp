@@ -130,6 +130,7 @@ class LbmIbmFlow final : public FlowModel {
   std::vector<MarkerShell> shells_;
   std::vector<Marker> markers_;
   std::vector<MarkerStencil> stencils_;  ///< of markers_, this lattice step
+  std::vector<double> weight_sums_;      ///< each stencil's weights inside the lattice (weight_sum)
   StencilDomain domain_;
   std::vector<double> rows_;  ///< per-marker RowSums of an interpolation, summed over the ranks
   NodeMoments node_moments_;
