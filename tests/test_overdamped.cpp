@@ -241,3 +241,39 @@ TEST_CASE("overdamped: a spring event found beyond the output time is taken up a
   CHECK(r.summary["strain"].get<double>() == Approx(7.0).epsilon(1e-9));
   CHECK(r.summary["overdamped"]["springs_lost"].get<long long>() > 50);
 }
+
+TEST_CASE("overdamped: a pair pulled beyond bond_gap loses its springs at the crossing, as in the explicit scheme",
+          "[overdamped]") {
+  // A doublet along z with a weak normal bond (F*n = 0.01) turns into the extensional axis of the
+  // shear and is pulled apart. Its springs go where the gap crosses bond_gap_m: a root of the
+  // integrator (docs/integrators.md, bond events), not a jump of the right-hand side that BDF steps
+  // over. The spheres then drift apart along the streamlines as under the explicit update.
+  const double a = 0.5 * 2.00048e-6;
+  const auto yaml = [&](const std::string& integrator) {
+    return fmt::format(R"(
+study: {{aggregate: 1, ffp_max_N: 1.0e-10, fn_ratio: 0.01, ft_ratio: 1}}
+aggregate: {{type: test_points, positions: [0, 0, {}, 0, 0, {}]}}
+interactions:
+  - {{type: van_der_waals}}
+  - {{type: born_repulsion}}
+  - {{type: tangential_spring}}
+flow: {{type: free_draining}}
+integrator: {}
+observables: []
+outputs: []
+run: {{duration_strain: 1.5, checkpoint_interval_strain: 0}}
+)",
+                       -a, a, integrator);
+  };
+  auto od = test::make_sim(yaml("{type: overdamped}"), "od-separation");
+  const RunResult r = od->run();
+  auto ex = test::make_sim(yaml("{type: semi_implicit, position_update: euler}"), "ex-separation", {"run.dt_s=3e-9"});
+  ex->run();
+  const auto gap = [](const ParticleState& s) { return (s.x[1] - s.x[0]).norm() - s.radius[0] - s.radius[1]; };
+  const double g_od = gap(od->state()), g_ex = gap(ex->state());
+  INFO("final gap: overdamped " << g_od << " m, explicit " << g_ex << " m");
+  CHECK(r.summary["overdamped"]["bond_separation_events"].get<long long>() == 1);
+  CHECK(r.summary["tangential_spring"]["bonded_pairs"].get<long long>() == 0);
+  CHECK(g_od > 10 * 1e-9);  // well beyond bond_gap_m
+  CHECK(g_od == Approx(g_ex).epsilon(2e-3));
+}

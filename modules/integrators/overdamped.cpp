@@ -102,6 +102,10 @@ struct Overdamped::Impl {
     }
   } done;
   long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0, spring_resets = 0, springs_lost = 0;
+  long separations = 0, formations = 0, holds = 0;  // bond_gap events
+  static constexpr long kChatterSteps = 20;
+  std::vector<long> last_separation;  // per slot: the internal step of its last separation
+  std::vector<int> held;              // per slot, until the output time: its bond_gap root held at +-1 (0: not)  // per slot, this output step: bond_gap events; held root (+-1, 0: not)
   std::vector<int> root_dir, roots_found;  // cap_mode reset, lose
   std::vector<char> lost;                   // per slot: cap_mode lose took its springs (until it separates)
 
@@ -128,13 +132,47 @@ struct Overdamped::Impl {
     spring::to_capped(st, Eigen::Vector3d(x[0], x[1], x[2]), Eigen::Vector3d(x[3], x[4], x[5]), u, w);
   }
 
-  /// cap_mode reset or lose: the springs that reached d_max (CVODE stopped there) reset or go; the
-  /// solver continues from the changed state.
-  void reset_springs(double t) {
+  /// Roots per slot (cv_roots): with cap_mode reset or lose, the two capped springs reaching d_max;
+  /// then the pair's gap crossing bond_gap.
+  std::size_t roots_per_slot() const { return st.cap_is_event() ? 3 : 1; }
+
+  /// An event (CVODE stopped at a root), after which the solver continues from the changed state:
+  /// - a bonded pair separated beyond bond_gap: its springs go, as the explicit scheme removes them.
+  ///   Their force vanishes at once there; stepping over that jump of the right-hand side cost BDF
+  ///   rejected steps, most in the stick-slip of F*n = 1, F*t = 100 (docs/integrators.md, "The cap
+  ///   and the bond events");
+  /// - a pair came within bond_gap: its springs start unloaded, and their rates switch on (a kink);
+  /// - cap_mode reset or lose: the springs that reached d_max reset or go.
+  void act_on_roots(double t) {
     check(CVodeGetRootInfo(mem, roots_found.data()), "CVodeGetRootInfo");
     double* ys = N_VGetArrayPointer(y) + 3 * n;
-    for (std::size_t q = 0; q < cap; ++q)
-      cap_event(q, unsigned(roots_found[2 * q] != 0) | (unsigned(roots_found[2 * q + 1] != 0) << 1), ys);
+    const std::size_t per = roots_per_slot();
+    long steps_now = 0;
+    CVodeGetNumSteps(mem, &steps_now);
+    steps_now += done.nst;
+    for (std::size_t q = 0; q < cap; ++q) {
+      if (per == 3)
+        cap_event(q, unsigned(roots_found[3 * q] != 0) | (unsigned(roots_found[3 * q + 1] != 0) << 1), ys);
+      const int crossed = roots_found[per * q + per - 1];
+      if (crossed > 0) {
+        std::fill(ys + 6 * q, ys + 6 * q + 6, 0.0);
+        lost[q] = 0;  // cap_mode lose: a pair that separated may form springs again
+        ++separations;
+      } else if (crossed < 0) {
+        ++formations;
+      }
+      // A pair that chatters at bond_gap (its springs push it out, the normal bond pulls it back)
+      // would stop the solver at every crossing, a few steps apart: when it separates again
+      // within kChatterSteps internal steps of its last separation, its root is held at the sign
+      // it has now until the output time, and BDF steps over the rest as without events (the
+      // right-hand side decides by the gap either way). Aggregate 1 at F*n = 1, F*t = 100 to its
+      // breakage: 62,013 separations and 230,420 steps with every crossing an event, 58,843
+      // steps with no events at all (docs/integrators.md, "The cap and the bond events").
+      if (crossed > 0) {
+        if (steps_now - last_separation[q] < kChatterSteps) held[q] = 1, ++holds;
+        last_separation[q] = steps_now;
+      }
+    }
     done.add(mem);  // CVodeReInit zeroes the counters
     // The rest of the state is smooth: start again from a tenth of the last step, not from CVODE's
     // own estimate (which begins orders of magnitude smaller and costs tens of steps to grow).
@@ -169,6 +207,8 @@ struct Overdamped::Impl {
 
   // ---- the slot table ----------------------------------------------------------------------
   static constexpr std::uint32_t kNoSlot = 0xffffffffu;
+  static constexpr std::uint64_t kNoPair = ~std::uint64_t(0);
+  std::vector<std::uint64_t> slot_pair;  // the pair (key) of each slot; kNoPair: free
   std::vector<std::uint32_t> free_slots;
   double slot_margin = 0.0;  // m: pairs this close to bonding get a slot
 
@@ -197,6 +237,7 @@ struct Overdamped::Impl {
         pair_slot[k] = free_slots.back();
         free_slots.pop_back();
         slot_of.emplace(kk, pair_slot[k]);
+        slot_pair[pair_slot[k]] = kk;
       }
     }
     return ok;
@@ -217,9 +258,12 @@ struct Overdamped::Impl {
     for (std::size_t i = 0; i < n; ++i)
       for (int a = 0; a < 3; ++a) yv[3 * i + a] = x[i][a];
     slot_of.clear();
+    slot_pair.assign(cap, kNoPair);
+    last_separation.assign(cap, -kChatterSteps), held.assign(cap, 0);
     for (std::size_t q = 0; q < keep.size(); ++q) {
       const std::size_t k = keep[q];
       slot_of.emplace(key(pairs[k].i, pairs[k].j), static_cast<std::uint32_t>(q));
+      slot_pair[q] = key(pairs[k].i, pairs[k].j);
       if (const double* src = springs_of(k)) std::copy(src, src + 6, yv.begin() + static_cast<std::ptrdiff_t>(3 * n + 6 * q));
       lost[q] = lost_of(k);
     }
@@ -467,9 +511,23 @@ struct Overdamped::Impl {
           add(s.o, s.o, S6, gamma);
         }
         // R: rows (sliding 0-2, bending 3-5) by the velocity (v) or spin (w) of side 0 (i), 1 (j)
-        s.Rv[0] = -P, s.Rv[1] = P;
-        s.Rw[0].topRows<3>() = ai * N, s.Rw[1].topRows<3>() = aj * N;
-        s.Rw[0].bottomRows<3>() = L * N, s.Rw[1].bottomRows<3>() = -L * N;
+        // (spring::rates). Of the carrying of the elongations with the turning axis, -n (ndot . xi)
+        // with ndot = P (v_j - v_i)/r, and the spin term 0.5 (w_i + w_j).n (n x xi), both of order
+        // |xi|/r beside the sliding term, the sliding rows keep both and the bending rows the spin's
+        // only: their carrying term would couple them to the neighbours' contact stiffness (through
+        // v), which gave GMRES 6 % fewer iterations on the reference case but cost more in fill.
+        {
+          const double* sv = ys + (s.y - nx);
+          const Eigen::Vector3d xs(sv[0], sv[1], sv[2]), xb(sv[3], sv[4], sv[5]);
+          s.Rv[1] = P - nn * (P * xs).transpose() / r;
+          s.Rv[0] = -s.Rv[1];
+          Eigen::Matrix<double, 6, 3> spin;
+          spin.topRows<3>() = 0.5 * nn.cross(xs) * nn.transpose();
+          spin.bottomRows<3>() = 0.5 * nn.cross(xb) * nn.transpose();
+          s.Rw[0].topRows<3>() = ai * N, s.Rw[1].topRows<3>() = aj * N;
+          s.Rw[0].bottomRows<3>() = L * N, s.Rw[1].bottomRows<3>() = -L * N;
+          s.Rw[0] += spin, s.Rw[1] += spin;
+        }
         // D: v and w of side 0, 1 by the slot's six elongations (the loads' coefficients,
         // docs/interactions.md eqs. 9, 11, 11b, 11c)
         const spring::LoadCoefficients lc = spring::load_coefficients(st, ai, aj, ri + rj);
@@ -610,12 +668,15 @@ struct Overdamped::Impl {
     if (!ls) throw NumericalError("integrator 'overdamped': SUNLinSol_SPGMR failed");
     check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
     check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
-    if (spring && st.cap_is_event() && cap > 0) {
-      check(CVodeRootInit(mem, static_cast<int>(2 * cap), &Impl::cv_roots), "CVodeRootInit");
-      root_dir.assign(2 * cap, -1);  // g falling through zero: a spring reaching d_max
+    if (spring && cap > 0) {
+      const std::size_t per = roots_per_slot();
+      check(CVodeRootInit(mem, static_cast<int>(per * cap), &Impl::cv_roots), "CVodeRootInit");
+      // a spring reaching d_max: g falling through zero; a pair crossing bond_gap: either way
+      root_dir.assign(per * cap, -1);
+      for (std::size_t q = 0; q < cap; ++q) root_dir[per * q + per - 1] = 0;
       check(CVodeSetRootDirection(mem, root_dir.data()), "CVodeSetRootDirection");
       check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-      roots_found.assign(2 * cap, 0);
+      roots_found.assign(per * cap, 0);
     }
     need_init = false;
   }
@@ -630,17 +691,31 @@ struct Overdamped::Impl {
     return static_cast<Impl*>(ud)->precondition_solve(N_VGetArrayPointer(r), N_VGetArrayPointer(z));
   }
   static void cv_silent(int, const char*, const char*, char*, void*) {}
-  /// cap_mode reset or lose: g = d_max^2 - |xi|^2 for each capped spring (spring::to_capped) of each
-  /// slot; CVODE locates where one reaches d_max (a free slot holds zero, a removed spring decays:
-  /// neither reaches it).
-  static int cv_roots(double, N_Vector yv, double* g, void* ud) {
+  /// Per slot: with cap_mode reset or lose, g = d_max^2 - |xi|^2 for each capped spring
+  /// (spring::to_capped), where CVODE locates a spring reaching d_max (a free slot holds zero, a
+  /// removed spring decays: neither reaches it); then g = gap - bond_gap of the slot's pair (a free
+  /// slot: bond_gap), whose zero is where the pair's springs go or start.
+  static int cv_roots(double, N_Vector yn, double* g, void* ud) {
     const Impl& m = *static_cast<Impl*>(ud);
-    const double* ys = N_VGetArrayPointer(yv) + 3 * m.n;
+    const double* yv = N_VGetArrayPointer(yn);
+    const double* ys = yv + 3 * m.n;
+    const std::size_t per = m.roots_per_slot();
     for (std::size_t q = 0; q < m.cap; ++q) {
-      Eigen::Vector3d u, w;
-      m.capped_springs(ys + 6 * q, u, w);
-      g[2 * q] = m.d_max * m.d_max - u.squaredNorm();
-      g[2 * q + 1] = m.d_max * m.d_max - w.squaredNorm();
+      if (per == 3) {
+        Eigen::Vector3d u, w;
+        m.capped_springs(ys + 6 * q, u, w);
+        g[3 * q] = m.d_max * m.d_max - u.squaredNorm();
+        g[3 * q + 1] = m.d_max * m.d_max - w.squaredNorm();
+      }
+      double gap = m.st.bond_gap;
+      if (m.held[q] != 0) {
+        gap = m.held[q] * m.st.bond_gap;
+      } else if (const std::uint64_t k = m.slot_pair[q]; k != kNoPair) {
+        const std::size_t i = k >> 32, j = k & 0xffffffffu;
+        const Eigen::Vector3d d(yv[3 * j] - yv[3 * i], yv[3 * j + 1] - yv[3 * i + 1], yv[3 * j + 2] - yv[3 * i + 2]);
+        gap = d.norm() - m.trial.radius[i] - m.trial.radius[j] - m.st.bond_gap;
+      }
+      g[per * q + per - 1] = gap;
     }
     return 0;
   }
@@ -762,6 +837,7 @@ double Overdamped::advance(System& sys) {
   }
   double t = 0.0;
   CVodeGetCurrentTime(m.mem, &t);
+  std::fill(m.held.begin(), m.held.end(), 0);
   // An event beyond t_out (a spring reaching d_max, a full slot table) is not acted on there: the
   // solver restarts at t_out from its interpolant and finds it again (a reset or a restart at a time
   // beyond the next output would leave no interpolant for that output).
@@ -769,8 +845,8 @@ double Overdamped::advance(System& sys) {
   while (t < t_out) {
     const int flag = CVode(m.mem, t_out, m.y, &t, CV_ONE_STEP);
     CVodeGetLastStep(m.mem, &m.last_h);
-    if (flag == CV_ROOT_RETURN) {  // a spring reached d_max (cap_mode reset, lose)
-      if (t < t_out) m.reset_springs(t);
+    if (flag == CV_ROOT_RETURN) {  // a pair crossed bond_gap; a spring reached d_max (cap_mode reset, lose)
+      if (t < t_out) m.act_on_roots(t);
       else restart_at_output = true;
     }
     if (flag < 0) {
@@ -856,6 +932,9 @@ void Overdamped::summary(nlohmann::json& j) const {
                      {"overlap_rejections", m.overlap_rejections},
                      {"spring_resets", m.spring_resets},
                      {"springs_lost", m.springs_lost},
+                     {"bond_separation_events", m.separations},
+                     {"bond_formation_events", m.formations},
+                     {"bond_roots_held", m.holds},
                      {"preconditioner_pattern_analyses", m.pattern_analyses},
                      {"spring_slots", m.cap},
                      {"last_internal_step_s", m.last_h}};
