@@ -105,7 +105,7 @@ struct Overdamped::Impl {
   long separations = 0, formations = 0, holds = 0;  // bond_gap events
   static constexpr long kChatterSteps = 20;
   std::vector<long> last_separation;  // per slot: the internal step of its last separation
-  std::vector<int> held;              // per slot, until the output time: its bond_gap root held at +-1 (0: not)  // per slot, this output step: bond_gap events; held root (+-1, 0: not)
+  std::vector<int> held;              // per slot, until the output time: its bond_gap root held at +-1 (0: not)
   std::vector<int> root_dir, roots_found;  // cap_mode reset, lose
   std::vector<char> lost;                   // per slot: cap_mode lose took its springs (until it separates)
 
@@ -158,19 +158,17 @@ struct Overdamped::Impl {
         std::fill(ys + 6 * q, ys + 6 * q + 6, 0.0);
         lost[q] = 0;  // cap_mode lose: a pair that separated may form springs again
         ++separations;
-      } else if (crossed < 0) {
-        ++formations;
-      }
-      // A pair that chatters at bond_gap (its springs push it out, the normal bond pulls it back)
-      // would stop the solver at every crossing, a few steps apart: when it separates again
-      // within kChatterSteps internal steps of its last separation, its root is held at the sign
-      // it has now until the output time, and BDF steps over the rest as without events (the
-      // right-hand side decides by the gap either way). Aggregate 1 at F*n = 1, F*t = 100 to its
-      // breakage: 62,013 separations and 230,420 steps with every crossing an event, 58,843
-      // steps with no events at all (docs/integrators.md, "The cap and the bond events").
-      if (crossed > 0) {
+        // A pair that chatters at bond_gap (its springs push it out, the normal bond pulls it
+        // back) would stop the solver at every crossing, a few steps apart: when it separates
+        // again within kChatterSteps internal steps of its last separation, its root is held at
+        // the sign it has now until the output time, and BDF steps over the rest as without
+        // events (the right-hand side decides by the gap either way). Aggregate 1 at F*n = 1,
+        // F*t = 100 to its breakage: 70,003 steps without events, 230,420 with every crossing an
+        // event (62,013 separations), 43,388 so (docs/integrators.md, "The cap and the bond events").
         if (steps_now - last_separation[q] < kChatterSteps) held[q] = 1, ++holds;
         last_separation[q] = steps_now;
+      } else if (crossed < 0) {
+        ++formations;
       }
     }
     done.add(mem);  // CVodeReInit zeroes the counters
