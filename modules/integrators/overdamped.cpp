@@ -705,15 +705,15 @@ struct Overdamped::Impl {
         g[3 * q] = m.d_max * m.d_max - u.squaredNorm();
         g[3 * q + 1] = m.d_max * m.d_max - w.squaredNorm();
       }
-      double gap = m.st.bond_gap;
+      double beyond = m.st.bond_gap;  // the gap beyond bond_gap
       if (m.held[q] != 0) {
-        gap = m.held[q] * m.st.bond_gap;
+        beyond = m.held[q] * m.st.bond_gap;
       } else if (const std::uint64_t k = m.slot_pair[q]; k != kNoPair) {
         const std::size_t i = k >> 32, j = k & 0xffffffffu;
         const Eigen::Vector3d d(yv[3 * j] - yv[3 * i], yv[3 * j + 1] - yv[3 * i + 1], yv[3 * j + 2] - yv[3 * i + 2]);
-        gap = d.norm() - m.trial.radius[i] - m.trial.radius[j] - m.st.bond_gap;
+        beyond = d.norm() - m.trial.radius[i] - m.trial.radius[j] - m.st.bond_gap;
       }
-      g[per * q + per - 1] = gap;
+      g[per * q + per - 1] = beyond;
     }
     return 0;
   }
