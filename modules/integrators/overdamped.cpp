@@ -105,7 +105,7 @@ struct Overdamped::Impl {
   long separations = 0, formations = 0, holds = 0;  // bond_gap events
   static constexpr long kChatterSteps = 20;
   std::vector<long> last_separation;  // per slot: the internal step of its last separation
-  std::vector<int> held;              // per slot, until the output time: its bond_gap root held at +-1 (0: not)
+  std::vector<char> held;             // per slot, until the output time: its bond_gap root held (separated)
   std::vector<int> root_dir, roots_found;  // cap_mode reset, lose
   std::vector<char> lost;                   // per slot: cap_mode lose took its springs (until it separates)
 
@@ -161,7 +161,7 @@ struct Overdamped::Impl {
         // A pair that chatters at bond_gap (its springs push it out, the normal bond pulls it
         // back) would stop the solver at every crossing, a few steps apart: when it separates
         // again within kChatterSteps internal steps of its last separation, its root is held at
-        // the sign it has now until the output time, and BDF steps over the rest as without
+        // "separated" until the output time, and BDF steps over the rest as without
         // events (the right-hand side decides by the gap either way). Aggregate 1 at F*n = 1,
         // F*t = 100 to its breakage: 70,003 steps without events, 230,420 with every crossing an
         // event (62,013 separations), 43,388 so (docs/integrators.md, "The cap and the bond events").
@@ -706,8 +706,8 @@ struct Overdamped::Impl {
         g[3 * q + 1] = m.d_max * m.d_max - w.squaredNorm();
       }
       double beyond = m.st.bond_gap;  // the gap beyond bond_gap
-      if (m.held[q] != 0) {
-        beyond = m.held[q] * m.st.bond_gap;
+      if (m.held[q]) {
+        beyond = m.st.bond_gap;
       } else if (const std::uint64_t k = m.slot_pair[q]; k != kNoPair) {
         const std::size_t i = k >> 32, j = k & 0xffffffffu;
         const Eigen::Vector3d d(yv[3 * j] - yv[3 * i], yv[3 * j + 1] - yv[3 * i + 1], yv[3 * j + 2] - yv[3 * i + 2]);
