@@ -179,6 +179,20 @@ TEST_CASE("overdamped: the preconditioner holds the stiff springs' coupling to t
   CHECK(od["newton_failures"].get<double>() / steps < 0.15);
 }
 
+TEST_CASE("overdamped: the reduced preconditioner solve inverts I - gamma J", "[overdamped]") {
+  // With a set-up at every step, the preconditioner is the Newton matrix of that step but for the
+  // terms it leaves out (of order |xi|/r): GMRES then converges in about one iteration. A solve
+  // through the positions and spins that did not invert the full matrix (a wrong block, a wrong
+  // sign) takes several (docs/integrators.md, "Solver").
+  auto sim = test::make_sim(reference_aggregate(10, 0.5), "od-reduced",
+                            {"neighbors.skin_rel=0.5", "integrator.setup_interval_steps=1"});
+  const RunResult r = sim->run();
+  const auto& od = r.summary["overdamped"];
+  const double newton = od["newton_iterations"].get<double>();
+  INFO("Krylov per Newton " << od["krylov_iterations"].get<double>() / newton);
+  CHECK(od["krylov_iterations"].get<double>() / newton < 1.3);
+}
+
 TEST_CASE("overdamped: cap_mode reset replaces a spring at d_max as the explicit scheme does", "[overdamped]") {
   // The doublet of the slide test with springs that reset at d_max: a sawtooth of the force between
   // 0 and (Ft)max, so less mean resistance than sliding at the cap. Both integrators turn it alike;

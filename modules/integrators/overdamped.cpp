@@ -31,7 +31,7 @@ namespace aggflow::modules {
 struct Overdamped::Impl {
   // settings
   double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel;
-  int max_order, krylov_dim, max_newton;
+  int max_order, krylov_dim, max_newton, setup_interval;
   long long max_steps;
 
   // solver
@@ -64,25 +64,30 @@ struct Overdamped::Impl {
   Motion motion;
   Clock clock;
 
-  // preconditioner: a sparse LU of I - gamma J, J of the free-draining right-hand side
+  // preconditioner: I - gamma J, J of the free-draining right-hand side, reduced onto the
+  // positions and spins (precondition_setup) and solved by a sparse LU
   JacobianBlocks jac;
   struct SlotJac {
     std::uint32_t i, j;
-    std::size_t y, o;                             // first row of the slot in y, in the LU
+    std::size_t y;                                // first row of the slot in y
     Eigen::Matrix3d Rv[2];                        // d(sliding rate)/dv of side i, j
     Eigen::Matrix<double, 6, 3> Rw[2];            // d(rates)/dw of side i, j
     Eigen::Matrix<double, 3, 6> Dv[2], Dw[2];     // dv, dw of side i, j by the six elongations
+    Eigen::Matrix<double, 6, 6> Ei;               // (I + gamma S)^-1, S the slip beyond the cap
+    Eigen::Matrix<double, 6, 3> ERv[2], ERw[2];   // Ei Rv (sliding rows), Ei Rw of side i, j
   };
   std::vector<SlotJac> bonded;
   std::vector<JacobianBlocks::Block> kblocks;  // the stiff part of dF/dx (stiff_blocks)
-  std::vector<std::vector<std::uint32_t>> rows_of, slots_at;
+  double setup_gamma = 0.0;                    // the gamma the LU was set up with
   std::vector<Eigen::Triplet<double>> trip;
   Eigen::SparseMatrix<double> pmat;
   klu_common klu;
   klu_symbolic* klu_sym = nullptr;
   klu_numeric* klu_num = nullptr;
-  std::vector<int> pattern_outer, pattern_inner;  // of the last symbolic analysis
+  std::vector<std::uint64_t> trip_rc;  // the triplets' (row, column) at the last symbolic analysis
+  std::vector<std::size_t> trip_at;    // and their entries in pmat
   Eigen::VectorXd rhs_c;
+  std::vector<Eigen::Matrix<double, 6, 1>> slot_g;  // per bonded slot: E^-1 (r_xi - Rv r_x)
   double free_diag = 1.0;
   bool lu_ok = false;
   long pattern_analyses = 0;
@@ -391,13 +396,23 @@ struct Overdamped::Impl {
   // ---- preconditioner ----------------------------------------------------------------------
   /// P = I - gamma J with J the Jacobian of the free-draining right-hand side (exact for
   /// `free_draining`; for `rpy` its self terms, GMRES accounts for the rest), in four blocks:
-  ///   dv/dx   = du/dx + (1/zeta) dF/dx             (the central laws' analytic stiffness)
-  ///   dv/dxi  = (1/zeta) dF/dxi                    (a spring's force on its two particles)
-  ///   dxi'/dx = (dxi'/dv) (dv/dx)                  (neighbours' normal forces turn into sliding)
-  ///   dxi'/dxi = (dxi'/dv)(dv/dxi) + (dxi'/dw)(dw/dxi)  (springs sharing a particle, self decay)
-  /// The springs' rates are linear in the velocities (spring::rates); the terms of order |xi|
-  /// (the carrying of xi with the turning axis) and the springs' torques' dependence on x are left
-  /// out. The slip beyond the cap enters exactly. Factored once per set-up (sparse LU).
+  ///   dv/dx   = du/dx + (1/zeta) dF/dx = A         (the central laws' analytic stiffness)
+  ///   dv/dxi  = (1/zeta) dF/dxi = Dv               (a spring's force on its two particles)
+  ///   dxi'/dx = Rv A                               (neighbours' normal forces turn into sliding)
+  ///   dxi'/dxi = Rv Dv + Rw Dw - S                 (springs sharing a particle, slip beyond the cap)
+  /// The springs' rates are linear in the velocities v and spins w (spring::rates: Rv, Rw), the
+  /// spins' dependence on the elongations is Dw, and the slip S is per slot. Of the terms of order
+  /// |xi| (the carrying of xi with the turning axis) the sliding rows keep theirs in Rv; the
+  /// springs' torques' dependence on x is left out.
+  /// Because the spring rows are Rv times the position rows plus a per-slot part, P is solved
+  /// exactly through a matrix on the positions and spins only (6 n unknowns instead of
+  /// 3 n + 6 bonds; precondition_solve): with E = I + gamma S, g = E^-1 (r_xi - Rv r_x) and
+  /// z_w = gamma Dw z_xi,
+  ///   [ I - gamma (A + Dv E^-1 Rv)   -gamma Dv E^-1 Rw  ] [z_x]   [r_x + gamma Dv g]
+  ///   [ -gamma Dw E^-1 Rv        I - gamma Dw E^-1 Rw   ] [z_w] = [    gamma Dw g  ]
+  ///   z_xi = g + E^-1 (Rv z_x + Rw z_w).
+  /// Its pattern is that of the contacts, where the full P had the bonds' two-neighbour coupling
+  /// (docs/integrators.md, "Solver"). Factored once per set-up (sparse LU).
   /// The stiff part of dF/dx for the preconditioner: the pairs within the slot margin of bonding
   /// (contacts and near-contacts; a pair at a gap of 0.02 Rp is about 1e-4 as stiff as a contact), the
   /// laws of one pair summed, and the diagonal blocks as minus the sum of a row's off-diagonal ones
@@ -421,12 +436,6 @@ struct Overdamped::Impl {
       if (has[i]) kblocks.push_back({i, i, diag[i]});
   }
 
-  /// n empty lists that keep their capacity from the last set-up.
-  void clear_lists(std::vector<std::vector<std::uint32_t>>& lists) const {
-    lists.resize(n);
-    for (auto& l : lists) l.clear();
-  }
-
   int precondition_setup(double t, const double* yv, int* jcur, double gamma) {
     if (!unpack(yv)) return 1;
     clock.time = t;
@@ -447,19 +456,15 @@ struct Overdamped::Impl {
         for (int col = 0; col < blk.cols(); ++col) trip.emplace_back(r0 + r, c0 + col, c * blk(r, col));
     };
     // dv/dx
-    clear_lists(rows_of);
-    for (std::size_t b = 0; b < kblocks.size(); ++b) {
-      const auto& B = kblocks[b];
-      add(3 * B.row, 3 * B.col, B.m, -gamma / drag[B.row]);
-      rows_of[B.row].push_back(static_cast<std::uint32_t>(b));
-    }
+    for (const auto& B : kblocks) add(3 * B.row, 3 * B.col, B.m, -gamma / drag[B.row]);
     for (std::size_t i = 0; i < n; ++i) add(3 * i, 3 * i, flow_gradient[i], -gamma);
+    setup_gamma = gamma;
     if (spring) {
       // Every bonded slot: dxi'/d(v_i, v_j, w_i, w_j) (R) and d(v, w of i, j)/dxi (D), per side.
       const auto& pairs = sys->neighbors().pairs();
       const double* ys = yv + nx;
       bonded.clear();
-      clear_lists(slots_at);
+      for (std::size_t q = 0; q < nx; ++q) trip.emplace_back(nx + q, nx + q, 1.0);  // the spins' rows
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto i = pairs[k].i, j = pairs[k].j;
         const double ri = trial.radius[i], rj = trial.radius[j];
@@ -467,8 +472,7 @@ struct Overdamped::Impl {
         const double r = d.norm();
         if (pair_slot[k] == kNoSlot || lost[pair_slot[k]] || r - ri - rj >= st.bond_gap) continue;
         SlotJac s;
-        s.i = i, s.j = j, s.y = nx + 6 * std::size_t(pair_slot[k]), s.o = nx + 6 * bonded.size();
-        for (int c = 0; c < 6; ++c) trip.emplace_back(s.o + c, s.o + c, 1.0);
+        s.i = i, s.j = j, s.y = nx + 6 * std::size_t(pair_slot[k]);
         const Eigen::Vector3d nn = d / r;
         const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - nn * nn.transpose();
         Eigen::Matrix3d N;
@@ -506,7 +510,7 @@ struct Overdamped::Impl {
             C6 = Bi * C6 * B;
             S6 = Bi * S6 * B;
           }
-          add(s.o, s.o, S6, gamma);
+          s.Ei = (Eigen::Matrix<double, 6, 6>::Identity() + gamma * S6).inverse();
         }
         // R: rows (sliding 0-2, bending 3-5) by the velocity (v) or spin (w) of side 0 (i), 1 (j)
         // (spring::rates). Of the carrying of the elongations with the turning axis, -n (ndot . xi)
@@ -534,45 +538,48 @@ struct Overdamped::Impl {
         s.Dv[1] = (lc.f_s / drag[j]) * Cs;
         s.Dw[0] = rot_mobility[i] * N * (lc.ti_s * Cs + (st.bending ? lc.ti_b : 0.0) * Cb);
         s.Dw[1] = rot_mobility[j] * N * (lc.tj_s * Cs + (st.bending ? lc.tj_b : 0.0) * Cb);
-        slots_at[i].push_back(static_cast<std::uint32_t>(bonded.size()));
-        slots_at[j].push_back(static_cast<std::uint32_t>(bonded.size()));
+        for (int b = 0; b < 2; ++b) s.ERv[b] = s.Ei.leftCols<3>() * s.Rv[b], s.ERw[b] = s.Ei * s.Rw[b];
+        // The slot's part of the reduced matrix: -gamma (Dv; Dw) E^-1 (Rv, Rw), side by side
+        const std::uint32_t side_p[2] = {i, j};
+        for (int a = 0; a < 2; ++a)
+          for (int b = 0; b < 2; ++b) {
+            const std::size_t ra = 3 * side_p[a], cb = 3 * side_p[b];
+            add(ra, cb, Eigen::Matrix3d(s.Dv[a] * s.ERv[b]), -gamma);
+            add(ra, nx + cb, Eigen::Matrix3d(s.Dv[a] * s.ERw[b]), -gamma);
+            add(nx + ra, cb, Eigen::Matrix3d(s.Dw[a] * s.ERv[b]), -gamma);
+            add(nx + ra, nx + cb, Eigen::Matrix3d(s.Dw[a] * s.ERw[b]), -gamma);
+          }
         bonded.push_back(s);
-      }
-      for (const SlotJac& s : bonded) {
-        const std::uint32_t side_p[2] = {s.i, s.j};
-        // dv/dxi: the positions' rows
-        add(3 * s.i, s.o, s.Dv[0], -gamma);
-        add(3 * s.j, s.o, s.Dv[1], -gamma);
-        for (int a = 0; a < 2; ++a) {
-          const std::uint32_t p = side_p[a];
-          // dxi'/dx through v_p = u(x_p) + F_p/zeta_p (sliding rows only: bending has no v)
-          for (const std::uint32_t b : rows_of[p]) {
-            const auto& B = kblocks[b];
-            const Eigen::Matrix3d blk = s.Rv[a] * B.m / drag[p];
-            add(s.o, 3 * B.col, blk, -gamma);
-          }
-          add(s.o, 3 * p, Eigen::Matrix3d(s.Rv[a] * flow_gradient[p]), -gamma);
-          // dxi'/dxi' of every slot q at particle p
-          for (const std::uint32_t qi : slots_at[p]) {
-            const SlotJac& q = bonded[qi];
-            const int side_q = q.i == p ? 0 : 1;
-            Eigen::Matrix<double, 6, 6> blk = s.Rw[a] * q.Dw[side_q];
-            blk.topRows<3>() += s.Rv[a] * q.Dv[side_q];
-            add(s.o, q.o, blk, -gamma);
-          }
-        }
       }
     }
     // Slots without a spring (free, or separated pairs) relax with 1/tau_slip: solved outside the LU.
     free_diag = 1.0 + gamma / tau_slip;
-    const std::size_t m = nx + 6 * bonded.size();
-    pmat.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
-    pmat.setFromTriplets(trip.begin(), trip.end());
-    pmat.makeCompressed();
-    const bool same_pattern = klu_sym && pattern_outer.size() == std::size_t(pmat.outerSize()) + 1 &&
-                              std::equal(pattern_outer.begin(), pattern_outer.end(), pmat.outerIndexPtr()) &&
-                              pattern_inner.size() == std::size_t(pmat.nonZeros()) &&
-                              std::equal(pattern_inner.begin(), pattern_inner.end(), pmat.innerIndexPtr());
+    const std::size_t m = spring ? 2 * nx : nx;
+    // The pattern depends on the pairs and bonds only (every entry of a block is a triplet): while
+    // the triplets' places are those of the last set-up, their values go straight to the entries
+    // found then (setFromTriplets sorts and sums anew: a seventh of the reference case's run time).
+    const bool same_pattern =
+        klu_sym && pmat.rows() == Eigen::Index(m) && trip_at.size() == trip.size() &&
+        std::equal(trip.begin(), trip.end(), trip_rc.begin(),
+                   [](const Eigen::Triplet<double>& e, std::uint64_t rc) { return key(e.row(), e.col()) == rc; });
+    if (same_pattern) {
+      double* v = pmat.valuePtr();
+      std::fill(v, v + pmat.nonZeros(), 0.0);
+      for (std::size_t e = 0; e < trip.size(); ++e) v[trip_at[e]] += trip[e].value();
+    } else {
+      pmat.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+      pmat.setFromTriplets(trip.begin(), trip.end());
+      pmat.makeCompressed();
+      trip_rc.resize(trip.size());
+      trip_at.resize(trip.size());
+      const int* outer = pmat.outerIndexPtr();
+      const int* inner = pmat.innerIndexPtr();
+      for (std::size_t e = 0; e < trip.size(); ++e) {
+        const int r = trip[e].row(), c = trip[e].col();
+        trip_rc[e] = key(std::uint32_t(r), std::uint32_t(c));
+        trip_at[e] = static_cast<std::size_t>(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
+      }
+    }
     const int mi = static_cast<int>(m);
     int* ap = pmat.outerIndexPtr();
     int* ai = pmat.innerIndexPtr();
@@ -582,8 +589,6 @@ struct Overdamped::Impl {
       free_lu();
       klu_sym = klu_analyze(mi, ap, ai, &klu);
       if (!klu_sym) return 1;
-      pattern_outer.assign(ap, ap + pmat.outerSize() + 1);
-      pattern_inner.assign(ai, ai + pmat.nonZeros());
       ++pattern_analyses;
     }
     // The same pattern: the pivots of the last factorization, unless they have become poor.
@@ -598,23 +603,39 @@ struct Overdamped::Impl {
     return lu_ok ? 0 : 1;
   }
 
-  /// One sparse LU solve. Applied on the right, so that GMRES minimises the true residual (on the
-  /// left, an earlier preconditioner that left out the springs' coupling let Newton converge to a
-  /// wrong state).
+  /// One solve of P z = r through the reduced matrix (precondition_setup). Applied on the right, so
+  /// that GMRES minimises the true residual (on the left, an earlier preconditioner that left out
+  /// the springs' coupling let Newton converge to a wrong state).
   int precondition_solve(const double* r, double* z) {
     if (!lu_ok) return 1;
     const Eigen::Index m = pmat.rows();
     const std::size_t nx = 3 * n;
-    // unbonded slots: their own decay; positions and bonded slots (gathered): the LU
+    using V3 = Eigen::Map<const Eigen::Vector3d>;
+    using V6 = Eigen::Matrix<double, 6, 1>;
+    // unbonded slots: their own decay; positions and spins: the LU
     for (std::size_t q = nx; q < size(); ++q) z[q] = r[q] / free_diag;
-    rhs_c.resize(m);
+    rhs_c.setZero(m);
     for (std::size_t q = 0; q < nx; ++q) rhs_c[Eigen::Index(q)] = r[q];
-    for (std::size_t b = 0; b < bonded.size(); ++b)
-      for (int c = 0; c < 6; ++c) rhs_c[Eigen::Index(nx + 6 * b + c)] = r[bonded[b].y + c];
+    slot_g.resize(bonded.size());
+    for (std::size_t b = 0; b < bonded.size(); ++b) {
+      const SlotJac& s = bonded[b];
+      V6 t = Eigen::Map<const V6>(r + s.y);
+      t.head<3>() -= s.Rv[0] * V3(r + 3 * s.i) + s.Rv[1] * V3(r + 3 * s.j);
+      slot_g[b] = s.Ei * t;
+      const std::size_t side_p[2] = {3 * s.i, 3 * s.j};
+      for (int a = 0; a < 2; ++a) {
+        rhs_c.segment<3>(Eigen::Index(side_p[a])) += setup_gamma * (s.Dv[a] * slot_g[b]);
+        rhs_c.segment<3>(Eigen::Index(nx + side_p[a])) += setup_gamma * (s.Dw[a] * slot_g[b]);
+      }
+    }
     if (!klu_solve(klu_sym, klu_num, static_cast<int>(m), 1, rhs_c.data(), &klu)) return 1;
     for (std::size_t q = 0; q < nx; ++q) z[q] = rhs_c[Eigen::Index(q)];
-    for (std::size_t b = 0; b < bonded.size(); ++b)
-      for (int c = 0; c < 6; ++c) z[bonded[b].y + c] = rhs_c[Eigen::Index(nx + 6 * b + c)];
+    for (std::size_t b = 0; b < bonded.size(); ++b) {
+      const SlotJac& s = bonded[b];
+      const auto x = [&](std::size_t o) { return rhs_c.segment<3>(Eigen::Index(o)); };
+      Eigen::Map<V6>(z + s.y) = slot_g[b] + s.ERv[0] * x(3 * s.i) + s.ERv[1] * x(3 * s.j) +
+                                s.ERw[0] * x(nx + 3 * s.i) + s.ERw[1] * x(nx + 3 * s.j);
+    }
     return 0;
   }
 
@@ -664,6 +685,10 @@ struct Overdamped::Impl {
     CVodeSetErrHandlerFn(mem, &Impl::cv_silent, nullptr);  // failures become NumericalError below
     ls = SUNLinSol_SPGMR(y, SUN_PREC_RIGHT, krylov_dim, ctx);
     if (!ls) throw NumericalError("integrator 'overdamped': SUNLinSol_SPGMR failed");
+    // The contacts' stiffness changes steeply with the gap: a set-up every 2 steps instead of CVODE's
+    // 20 cost the reference case's first revolution 28 % less (6,788 steps, 52 Newton failures against
+    // 8,681 and 197); it costs the stick-slip of F*n = 1, F*t = 100 15 % more (docs/integrators.md).
+    check(CVodeSetLSetupFrequency(mem, setup_interval), "CVodeSetLSetupFrequency");
     check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
     check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
     if (spring && cap > 0) {
@@ -797,6 +822,9 @@ void Overdamped::declare(ParamDecl& d) {
       .positive().max(1.0);
   d.integer("max_order", 5, "largest BDF order (1-5)").min(1).max(5);
   d.integer("max_newton_iterations", 3, "most Newton iterations of one step before it is retried smaller").min(1).max(50);
+  d.integer("setup_interval_steps", 2,
+            "most internal steps between set-ups of the preconditioner (CVODE's msbp, whose own default is 20)")
+      .min(1).max(1000);
   d.integer("krylov_dim", 10, "largest Krylov subspace of the GMRES linear solver").min(1).max(200);
   d.integer("max_steps", 1000000, "most internal steps within one output step (run.dt_s)").min(1);
 }
@@ -811,6 +839,7 @@ Overdamped::Overdamped(const Params& p, const Scene&) : impl_(std::make_unique<I
   m.slip_time_rel = p.real("slip_time_rel");
   m.max_order = static_cast<int>(p.integer("max_order"));
   m.krylov_dim = static_cast<int>(p.integer("krylov_dim"));
+  m.setup_interval = static_cast<int>(p.integer("setup_interval_steps"));
   m.max_newton = static_cast<int>(p.integer("max_newton_iterations"));
   m.max_steps = p.integer("max_steps");
 }
