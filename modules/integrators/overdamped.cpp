@@ -730,10 +730,8 @@ struct Overdamped::Impl {
         g[3 * q] = m.d_max * m.d_max - u.squaredNorm();
         g[3 * q + 1] = m.d_max * m.d_max - w.squaredNorm();
       }
-      double beyond = m.st.bond_gap;  // the gap beyond bond_gap
-      if (m.held[q]) {
-        beyond = m.st.bond_gap;
-      } else if (const std::uint64_t k = m.slot_pair[q]; k != kNoPair) {
+      double beyond = m.st.bond_gap;  // the gap beyond bond_gap; free or held: "separated"
+      if (const std::uint64_t k = m.slot_pair[q]; !m.held[q] && k != kNoPair) {
         const std::size_t i = k >> 32, j = k & 0xffffffffu;
         const Eigen::Vector3d d(yv[3 * j] - yv[3 * i], yv[3 * j + 1] - yv[3 * i + 1], yv[3 * j + 2] - yv[3 * i + 2]);
         beyond = d.norm() - m.trial.radius[i] - m.trial.radius[j] - m.st.bond_gap;
