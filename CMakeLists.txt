@@ -42,15 +42,24 @@ if(AGGFLOW_SANITIZE)
   # The sanitizers' instrumentation makes GCC 12 report false maybe-uninitialized warnings on
   # std::variant (the plain build keeps the warning as an error).
   list(APPEND AGGFLOW_WARNINGS -Wno-maybe-uninitialized)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -g1: line tables are all a sanitizer report needs (full debug info costs a third of the compile
+  # time). Later options win, so this overrides the -g of CMAKE_CXX_FLAGS_RELWITHDEBINFO.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
+  # The files that instantiate the lattice kernels (AGGFLOW_SANITIZE_O1, also in tests/) at -O1: at
+  # -O2, GCC 12 spent 15 min of CI's 90 on the instrumented kernels of lattice_registry.cpp alone
+  # (65 s at -O1). The rest stays at -O2, where the tests run twice as fast as at -O1.
+  set(AGGFLOW_SANITIZE_O1 "-O1")
+  set_source_files_properties(modules/flow/lbm/lattice_registry.cpp PROPERTIES COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}")
 endif()
 if(AGGFLOW_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "AGGFLOW_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++, as tools/fuzz.sh does")
   endif()
   # Coverage for libFuzzer everywhere, ASan + UBSan (every UB report fatal); the harnesses link the driver.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  # -O1 with line tables, as libFuzzer's documentation builds harnesses (and as the sanitizer build).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -O1 -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
   # clang 14 ignores GCC's prefer-vector-width in target attributes (the LBM kernels' AVX-512 variant):
   # not an error here.
@@ -58,7 +67,9 @@ if(AGGFLOW_FUZZ)
   # No harness runs a lattice (fuzz_support.hpp): the lattice sources, whose kernels take minutes to
   # compile instrumented, are built plain (and their `omp simd` loops may stay scalar).
   file(GLOB_RECURSE AGGFLOW_LATTICE_SOURCES CONFIGURE_DEPENDS modules/flow/lbm/*.cpp)
-  set_source_files_properties(${AGGFLOW_LATTICE_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all;-O1;-g0;-Wno-pass-failed")
+  # Built with other options than the precompiled header's, which clang refuses.
+  set_source_files_properties(${AGGFLOW_LATTICE_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all;-O1;-g0;-Wno-pass-failed"
+                              SKIP_PRECOMPILE_HEADERS ON)
 endif()
 
 # Build id: what a plugin must match to be loaded (design.md, plugin ABI).
@@ -70,6 +81,18 @@ configure_file(core/include/aggflow/build_info.hpp.in ${CMAKE_BINARY_DIR}/genera
 file(GLOB_RECURSE AGGFLOW_SOURCES CONFIGURE_DEPENDS core/src/*.cpp modules/*.cpp)
 add_library(aggflow SHARED ${AGGFLOW_SOURCES})
 add_library(aggflow::aggflow ALIAS aggflow)
+# Precompiled headers: the third-party headers that nearly every file includes through the kernel's.
+# Parsing them was most of a small file's compile time (van_der_waals.cpp, 23 lines: 6 of 10 s), and
+# CI builds the whole tree three times. AGGFLOW_PCH=OFF checks that each file includes what it uses.
+option(AGGFLOW_PCH "Precompile the common third-party headers" ON)
+set(AGGFLOW_PCH_HEADERS <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <spdlog/spdlog.h> <algorithm> <filesystem>
+    <functional> <map> <memory> <optional> <string> <variant> <vector>)
+function(aggflow_precompile target)
+  if(AGGFLOW_PCH)
+    target_precompile_headers(${target} PRIVATE ${AGGFLOW_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
+aggflow_precompile(aggflow)
 target_include_directories(aggflow PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/core/include>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
@@ -103,6 +126,7 @@ add_executable(aggflow_cli ${AGGFLOW_CLI_SOURCES})
 set_target_properties(aggflow_cli PROPERTIES OUTPUT_NAME aggflow)
 target_link_libraries(aggflow_cli PRIVATE aggflow CLI11::CLI11 OpenMP::OpenMP_CXX)
 target_compile_options(aggflow_cli PRIVATE ${AGGFLOW_WARNINGS})
+aggflow_precompile(aggflow_cli)
 target_include_directories(aggflow_cli PRIVATE ${CMAKE_SOURCE_DIR})
 set_target_properties(aggflow_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../lib")
 # `aggflow sweep` runs the report scripts of tools/ (overridable with AGGFLOW_TOOLS_DIR at run time).
@@ -134,5 +158,7 @@ if(AGGFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Benchmark harnesses and other tool executables.
-add_subdirectory(tools)
+# Benchmark harnesses and other tool executables (not in the sanitizer build: no test runs them).
+if(NOT AGGFLOW_SANITIZE)
+  add_subdirectory(tools)
+endif()

@@ -7,6 +7,15 @@ add_executable(aggflow_tests main.cpp ${AGGFLOW_TEST_SOURCES})
 target_link_libraries(aggflow_tests PRIVATE aggflow Catch2::Catch2 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES})
 target_include_directories(aggflow_tests PRIVATE ${CMAKE_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(aggflow_tests PRIVATE ${AGGFLOW_WARNINGS})
+aggflow_precompile(aggflow_tests <catch2/catch.hpp>)
+if(AGGFLOW_SANITIZE)
+  target_compile_definitions(aggflow_tests PRIVATE AGGFLOW_SANITIZED=1)  # tests/shell.hpp, kSanitized
+  # Lattice kernels instantiated here too (see AGGFLOW_SANITIZE_O1 in the top-level CMakeLists.txt).
+  set_source_files_properties(test_lbm_registry.cpp plugins/lbm_collision_plugin.cpp PROPERTIES
+                              COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}")
+endif()
+# main.cpp defines CATCH_CONFIG_MAIN before it includes Catch (the test runner's implementation).
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 target_compile_definitions(aggflow_tests PRIVATE
   AGGFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AGGFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -7,6 +7,14 @@
 
 namespace aggflow::test {
 
+/// The sanitizer build (AGGFLOW_SANITIZE) runs its commands 10-25 times slower: the tests that
+/// spawn whole runs many times do fewer or shorter ones there, through the same code paths.
+#ifdef AGGFLOW_SANITIZED
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 struct ShellResult {
   int code;
   std::string out;

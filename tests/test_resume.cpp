@@ -105,8 +105,10 @@ void check_same_run(const fs::path& a, const fs::path& b, const std::vector<std:
 
 TEST_CASE("resume: the reference case killed with SIGKILL continues to the uninterrupted outputs, bit for bit", "[resume]") {
   const fs::path d = scratch("reference");
-  const std::vector<std::string> sets{"--set", "run.duration_strain=0.3", "--set", "run.checkpoint_interval_strain=0.05",
-                                      "-q"};
+  // A strain of 0.3 (0.1 in the sanitizer build), a checkpoint every sixth of it.
+  const double strain = aggflow::test::kSanitized ? 0.1 : 0.3;
+  const std::vector<std::string> sets{"--set", "run.duration_strain=" + std::to_string(strain), "--set",
+                                      "run.checkpoint_interval_strain=" + std::to_string(strain / 6), "-q"};
   std::vector<std::string> base{"run", kSource + "/configs/reference.yaml"};
   base.insert(base.end(), sets.begin(), sets.end());
   auto args = base;
