@@ -5,7 +5,7 @@
 // uninterrupted: timeseries.csv and results.csv byte for byte, the trajectory's datasets bit for
 // bit (so every HDF5 file opens), summary.json's figures equal, every case once in results.csv.
 //
-// The default suite runs 5 + 5 trials ("[kill]"; 2 + 2 in the sanitizer build); the long campaign 50 + 50 ("[kill-long]", ctest
+// The default suite runs 5 + 5 trials ("[kill]"; trials 3 and 4 of each, a SIGKILL and a SIGTERM, in the sanitizer build); the long campaign 50 + 50 ("[kill-long]", ctest
 // label `long`). AGGFLOW_KILL_SEED picks other moments (the seed and each trial's moment are in the
 // test's output when a check fails).
 #include "shell.hpp"
@@ -290,11 +290,12 @@ void sweep_trials(int first, int count) {
 }  // namespace
 
 TEST_CASE("kill trials: aggflow run killed at random moments, then resumed, ends as uninterrupted", "[kill][cli]") {
-  run_trials(0, aggflow::test::kSanitized ? 2 : 5);
+  // Under the sanitizer, trials 3 and 4: one SIGKILL, one SIGTERM.
+  aggflow::test::kSanitized ? run_trials(3, 2) : run_trials(0, 5);
 }
 
 TEST_CASE("kill trials: aggflow sweep killed at random moments, then rerun, ends as uninterrupted", "[kill][cli][sweep]") {
-  sweep_trials(0, aggflow::test::kSanitized ? 2 : 5);
+  aggflow::test::kSanitized ? sweep_trials(3, 2) : sweep_trials(0, 5);
 }
 
 TEST_CASE("kill trials, long campaign: 50 runs", "[.][kill-long]") { run_trials(100, 50); }
