@@ -30,12 +30,10 @@ find_package(SUNDIALS 6 REQUIRED)
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 
-# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105651); the same
-# concatenation, inlined at -O3 with the headers precompiled, also draws a false -Wstringop-overflow
-# inside std::char_traits::copy (a bound above PTRDIFF_MAX that no string reaches).
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105651).
 set(AGGFLOW_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  list(APPEND AGGFLOW_WARNINGS -Wno-restrict -Wno-stringop-overflow)
+  list(APPEND AGGFLOW_WARNINGS -Wno-restrict)
 endif()
 if(AGGFLOW_WERROR)
   list(APPEND AGGFLOW_WARNINGS -Werror)
