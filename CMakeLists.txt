@@ -83,8 +83,10 @@ add_library(aggflow SHARED ${AGGFLOW_SOURCES})
 add_library(aggflow::aggflow ALIAS aggflow)
 # Precompiled headers: the third-party headers that nearly every file includes through the kernel's.
 # Parsing them was most of a small file's compile time (van_der_waals.cpp, 23 lines: 6 of 10 s), and
-# CI builds the whole tree three times. AGGFLOW_PCH=OFF checks that each file includes what it uses.
-option(AGGFLOW_PCH "Precompile the common third-party headers" ON)
+# CI builds the whole tree three times. On in the sanitizer and fuzz builds (tools/test.sh --sanitize,
+# tools/fuzz.sh); off in the default Release build: there GCC 12 at -O3 reports false overflows
+# inside std::string's inlined copies (char_traits.h) once the standard headers come precompiled.
+option(AGGFLOW_PCH "Precompile the common third-party headers" OFF)
 set(AGGFLOW_PCH_HEADERS <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <spdlog/spdlog.h> <algorithm> <filesystem>
     <functional> <map> <memory> <optional> <string> <variant> <vector>)
 function(aggflow_precompile target)

@@ -34,7 +34,7 @@ build() {
   local launcher=()
   if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
   CC=clang CXX=clang++ cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAGGFLOW_FUZZ=ON \
-    -DAGGFLOW_WERROR=ON "${launcher[@]}" "$@" >/dev/null
+    -DAGGFLOW_PCH=ON -DAGGFLOW_WERROR=ON "${launcher[@]}" "$@" >/dev/null
   cmake --build "$dir" -j"$(nproc)"
   "$dir/tests/fuzz/fuzz_make_dict" > "$dir/config.dict"
 }

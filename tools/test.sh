@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 mode=${1:-default}
 case "$mode" in
   --sanitize)
-    tools/build.sh build-asan -DAGGFLOW_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    tools/build.sh build-asan -DAGGFLOW_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAGGFLOW_PCH=ON
     export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
     ctest --test-dir build-asan -L unit -LE long --output-on-failure -j"$(nproc)"
     ;;
