@@ -50,7 +50,9 @@ if(AGGFLOW_SANITIZE)
   # -O2, GCC 12 spent 15 min of CI's 90 on the instrumented kernels of lattice_registry.cpp alone
   # (65 s at -O1). The rest stays at -O2, where the tests run twice as fast as at -O1.
   set(AGGFLOW_SANITIZE_O1 "-O1")
-  set_source_files_properties(modules/flow/lbm/lattice_registry.cpp PROPERTIES COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}")
+  # Without the precompiled header: GCC built with one at -O2 spent 800 s on the file at -O1 too.
+  set_source_files_properties(modules/flow/lbm/lattice_registry.cpp PROPERTIES COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}"
+                              SKIP_PRECOMPILE_HEADERS ON)
 endif()
 if(AGGFLOW_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

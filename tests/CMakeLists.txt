@@ -12,7 +12,7 @@ if(AGGFLOW_SANITIZE)
   target_compile_definitions(aggflow_tests PRIVATE AGGFLOW_SANITIZED=1)  # tests/shell.hpp, kSanitized
   # Lattice kernels instantiated here too (see AGGFLOW_SANITIZE_O1 in the top-level CMakeLists.txt).
   set_source_files_properties(test_lbm_registry.cpp plugins/lbm_collision_plugin.cpp PROPERTIES
-                              COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}")
+                              COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}" SKIP_PRECOMPILE_HEADERS ON)
 endif()
 # main.cpp defines CATCH_CONFIG_MAIN before it includes Catch (the test runner's implementation).
 set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
