@@ -10,6 +10,8 @@ target_compile_options(aggflow_tests PRIVATE ${AGGFLOW_WARNINGS})
 aggflow_precompile(aggflow_tests <catch2/catch.hpp>)
 if(AGGFLOW_SANITIZE)
   target_compile_definitions(aggflow_tests PRIVATE AGGFLOW_SANITIZED=1)  # tests/shell.hpp, kSanitized
+  # The test code itself at -O1 (a third less compile time; what the tests spend runs in the kernel).
+  target_compile_options(aggflow_tests PRIVATE -O1)
   # Lattice kernels instantiated here too (see AGGFLOW_SANITIZE_O1 in the top-level CMakeLists.txt).
   set_source_files_properties(test_lbm_registry.cpp plugins/lbm_collision_plugin.cpp PROPERTIES
                               COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}" SKIP_PRECOMPILE_HEADERS ON)
