@@ -48,7 +48,7 @@ if(AGGFLOW_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
   # The files that instantiate the lattice kernels (AGGFLOW_SANITIZE_O1, also in tests/) at -O1: at
   # -O2, GCC 12 spent 15 min of CI's 90 on the instrumented kernels of lattice_registry.cpp alone
-  # (65 s at -O1). The rest stays at -O2, where the tests run twice as fast as at -O1.
+  # (65 s at -O1). The library stays at -O2: with it at -O1 the tests ran twice as slowly.
   set(AGGFLOW_SANITIZE_O1 "-O1")
   # Without the precompiled header: GCC built with one at -O2 spent 800 s on the file at -O1 too.
   set_source_files_properties(modules/flow/lbm/lattice_registry.cpp PROPERTIES COMPILE_OPTIONS "${AGGFLOW_SANITIZE_O1}"

@@ -5,9 +5,10 @@
 // uninterrupted: timeseries.csv and results.csv byte for byte, the trajectory's datasets bit for
 // bit (so every HDF5 file opens), summary.json's figures equal, every case once in results.csv.
 //
-// The default suite runs 5 + 5 trials ("[kill]"; trials 3 and 4 of each, a SIGKILL and a SIGTERM, in the sanitizer build); the long campaign 50 + 50 ("[kill-long]", ctest
-// label `long`). AGGFLOW_KILL_SEED picks other moments (the seed and each trial's moment are in the
-// test's output when a check fails).
+// The default suite runs 5 + 5 trials ("[kill]"; in the sanitizer build trials 3 and 4 of each, a
+// SIGKILL and a SIGTERM); the long campaign 50 + 50 ("[kill-long]", ctest label `long`).
+// AGGFLOW_KILL_SEED picks other moments (the seed and each trial's moment are in the test's output
+// when a check fails).
 #include "shell.hpp"
 #include "temp_dir.hpp"
 
