@@ -4,7 +4,8 @@ include(Catch)
 # Unit and physics tests: one executable, one test file per component or concern.
 file(GLOB AGGFLOW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(aggflow_tests main.cpp ${AGGFLOW_TEST_SOURCES})
-target_link_libraries(aggflow_tests PRIVATE aggflow Catch2::Catch2 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES})
+target_link_libraries(aggflow_tests PRIVATE aggflow Catch2::Catch2 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
+                                    SUNDIALS::nvecserial_shared)  # test_serial_vector.cpp
 target_include_directories(aggflow_tests PRIVATE ${CMAKE_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(aggflow_tests PRIVATE ${AGGFLOW_WARNINGS})
 aggflow_precompile(aggflow_tests <catch2/catch.hpp>)

@@ -1,5 +1,7 @@
 #include "modules/integrators/overdamped.hpp"
 
+#include "modules/integrators/serial_vector.hpp"
+
 #include "aggflow/error.hpp"
 #include "aggflow/system.hpp"
 #include "modules/interactions/tangential_spring.hpp"
@@ -651,7 +653,7 @@ struct Overdamped::Impl {
     ++restarts;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
     const std::size_t m = size();
-    y = N_VNew_Serial(static_cast<sunindextype>(m), ctx);
+    y = new_serial_vector(static_cast<sunindextype>(m), ctx);  // optimised operations
     yout = N_VClone(y);
     atol = N_VClone(y);
     double* yv = N_VGetArrayPointer(y);
