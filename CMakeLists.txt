@@ -25,10 +25,6 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # SUNDIALS 6.4 (Debian libsundials-dev): CVODE for the inertia-free implicit integrator.
 find_package(SUNDIALS 6 REQUIRED)
-# KLU (SuiteSparse 5, Debian libsuitesparse-dev): the sparse LU of the overdamped integrator's
-# preconditioner (Davis & Palamadai Natarajan 2010), refactored with the same pivots between set-ups.
-find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(KLU_LIBRARY klu REQUIRED)
 
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105651).
 set(AGGFLOW_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
@@ -101,10 +97,10 @@ target_include_directories(aggflow PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/core/include>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:include>)
-target_include_directories(aggflow PRIVATE ${CMAKE_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS} ${KLU_INCLUDE_DIR})
+target_include_directories(aggflow PRIVATE ${CMAKE_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(aggflow PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
                               PRIVATE OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} ${CMAKE_DL_LIBS}
-                              SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolspgmr_shared ${KLU_LIBRARY})
+                              SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolspgmr_shared)
 target_compile_options(aggflow PRIVATE ${AGGFLOW_WARNINGS})
 # MPI (optional): `mpirun -np K aggflow run` splits the lattice over K ranks (aggflow/communicator.hpp,
 # docs/lbm.md), `mpirun aggflow sweep` spreads cases (docs/studies.md). MPI_Init is called only when an

@@ -137,7 +137,8 @@ TEST_CASE("resume: the reference case killed with SIGKILL continues to the unint
 
 TEST_CASE("resume: the overdamped reference killed with SIGKILL continues bit for bit (the solver restarts at checkpoints)", "[resume][overdamped]") {
   const fs::path d = scratch("overdamped");
-  std::vector<std::string> base{"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=1.5",
+  // strain 4: long enough to be killed 200 ms after its first checkpoint (strain 1.5 took 0.3 s)
+  std::vector<std::string> base{"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=4",
                                 "--set", "run.until_steady=false", "--set", "run.checkpoint_interval_strain=0.5", "-q"};
   auto args = base;
   args.insert(args.end(), {"--out", (d / "whole").string()});

@@ -1,5 +1,6 @@
 #include "modules/integrators/overdamped.hpp"
 
+#include "modules/integrators/block_lu.hpp"
 #include "modules/integrators/serial_vector.hpp"
 
 #include "aggflow/error.hpp"
@@ -12,8 +13,6 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_spgmr.h>
 
-#include <Eigen/SparseCore>
-#include <klu.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -67,7 +66,7 @@ struct Overdamped::Impl {
   Clock clock;
 
   // preconditioner: I - gamma J, J of the free-draining right-hand side, reduced onto the
-  // positions and spins (precondition_setup) and solved by a sparse LU
+  // positions and spins (precondition_setup) and solved by a block sparse LU (block_lu.hpp)
   JacobianBlocks jac;
   struct SlotJac {
     std::uint32_t i, j;
@@ -81,18 +80,13 @@ struct Overdamped::Impl {
   std::vector<SlotJac> bonded;
   std::vector<JacobianBlocks::Block> kblocks;  // the stiff part of dF/dx (stiff_blocks)
   double setup_gamma = 0.0;                    // the gamma the LU was set up with
-  std::vector<Eigen::Triplet<double>> trip;
-  Eigen::SparseMatrix<double> pmat;
-  klu_common klu;
-  klu_symbolic* klu_sym = nullptr;
-  klu_numeric* klu_num = nullptr;
-  std::vector<std::uint64_t> trip_rc;  // the triplets' (row, column) at the last symbolic analysis
-  std::vector<std::size_t> trip_at;    // and their entries in pmat
-  Eigen::VectorXd rhs_c;
+  BlockLU lu;                                          // per particle: its position and spin rows
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> lu_pairs;  // the pattern of this set-up
+  std::vector<BlockLU::Vec> rhs_c;                     // per particle: (x, w) of a solve
   std::vector<Eigen::Matrix<double, 6, 1>> slot_g;  // per bonded slot: E^-1 (r_xi - Rv r_x)
   double free_diag = 1.0;
   bool lu_ok = false;
-  long pattern_analyses = 0;
+  long pattern_analyses = 0, lu_refusals = 0;
 
   // statistics: of the solvers already freed, plus the live one's
   struct Stats {
@@ -186,15 +180,8 @@ struct Overdamped::Impl {
   }
   double last_h = 0.0;
 
-  Impl() { klu_defaults(&klu); }
-  ~Impl() {
-    free_solver();
-    free_lu();
-  }
-  void free_lu() {
-    if (klu_num) klu_free_numeric(&klu_num, &klu);
-    if (klu_sym) klu_free_symbolic(&klu_sym, &klu);
-  }
+  Impl() = default;
+  ~Impl() { free_solver(); }
 
   std::size_t size() const { return 3 * n + 6 * cap; }
   static std::uint64_t key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
@@ -449,24 +436,12 @@ struct Overdamped::Impl {
     stiff_blocks();
     *jcur = 1;
     const std::size_t nx = 3 * n;
-    trip.clear();
-    for (std::size_t q = 0; q < nx; ++q) trip.emplace_back(q, q, 1.0);
-    // Every entry of a block, zero or not: the pattern then depends on the pairs and bonds only, and
-    // the symbolic analysis is reused while they do not change.
-    auto add = [&](std::size_t r0, std::size_t c0, const auto& blk, double c) {
-      for (int r = 0; r < blk.rows(); ++r)
-        for (int col = 0; col < blk.cols(); ++col) trip.emplace_back(r0 + r, c0 + col, c * blk(r, col));
-    };
-    // dv/dx
-    for (const auto& B : kblocks) add(3 * B.row, 3 * B.col, B.m, -gamma / drag[B.row]);
-    for (std::size_t i = 0; i < n; ++i) add(3 * i, 3 * i, flow_gradient[i], -gamma);
     setup_gamma = gamma;
+    bonded.clear();
     if (spring) {
       // Every bonded slot: dxi'/d(v_i, v_j, w_i, w_j) (R) and d(v, w of i, j)/dxi (D), per side.
       const auto& pairs = sys->neighbors().pairs();
       const double* ys = yv + nx;
-      bonded.clear();
-      for (std::size_t q = 0; q < nx; ++q) trip.emplace_back(nx + q, nx + q, 1.0);  // the spins' rows
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto i = pairs[k].i, j = pairs[k].j;
         const double ri = trial.radius[i], rj = trial.radius[j];
@@ -512,7 +487,8 @@ struct Overdamped::Impl {
             C6 = Bi * C6 * B;
             S6 = Bi * S6 * B;
           }
-          s.Ei = (Eigen::Matrix<double, 6, 6>::Identity() + gamma * S6).inverse();
+          double rc = 0.0;  // I + gamma S, S >= 0: never singular
+          BlockLU::invert(Eigen::Matrix<double, 6, 6>::Identity() + gamma * S6, s.Ei, rc);
         }
         // R: rows (sliding 0-2, bending 3-5) by the velocity (v) or spin (w) of side 0 (i), 1 (j)
         // (spring::rates). Of the carrying of the elongations with the turning axis, -n (ndot . xi)
@@ -541,67 +517,44 @@ struct Overdamped::Impl {
         s.Dw[0] = rot_mobility[i] * N * (lc.ti_s * Cs + (st.bending ? lc.ti_b : 0.0) * Cb);
         s.Dw[1] = rot_mobility[j] * N * (lc.tj_s * Cs + (st.bending ? lc.tj_b : 0.0) * Cb);
         for (int b = 0; b < 2; ++b) s.ERv[b] = s.Ei.leftCols<3>() * s.Rv[b], s.ERw[b] = s.Ei * s.Rw[b];
-        // The slot's part of the reduced matrix: -gamma (Dv; Dw) E^-1 (Rv, Rw), side by side
-        const std::uint32_t side_p[2] = {i, j};
-        for (int a = 0; a < 2; ++a)
-          for (int b = 0; b < 2; ++b) {
-            const std::size_t ra = 3 * side_p[a], cb = 3 * side_p[b];
-            add(ra, cb, Eigen::Matrix3d(s.Dv[a] * s.ERv[b]), -gamma);
-            add(ra, nx + cb, Eigen::Matrix3d(s.Dv[a] * s.ERw[b]), -gamma);
-            add(nx + ra, cb, Eigen::Matrix3d(s.Dw[a] * s.ERv[b]), -gamma);
-            add(nx + ra, nx + cb, Eigen::Matrix3d(s.Dw[a] * s.ERw[b]), -gamma);
-          }
         bonded.push_back(s);
       }
     }
+    // The pattern: the stiff pairs and the bonded ones. While it stays, so do the order and the fill.
+    lu_pairs.clear();
+    for (const auto& B : kblocks)
+      if (B.row != B.col) lu_pairs.emplace_back(B.row, B.col);
+    for (const SlotJac& sj : bonded) lu_pairs.emplace_back(sj.i, sj.j);
+    if (!lu.same_pattern(n, lu_pairs)) {
+      lu.analyse(n, lu_pairs);
+      ++pattern_analyses;
+    } else {
+      lu.set_zero();
+    }
+    // Block (i, j) holds the rows of particle i's position (0-2) and spin (3-5) by the columns of j's.
+    const auto add = [&](std::uint32_t i, int ri, std::uint32_t j, int cj, const Eigen::Matrix3d& m, double c) {
+      lu.block(i, j).block<3, 3>(3 * ri, 3 * cj) += c * m;
+    };
+    for (std::uint32_t i = 0; i < n; ++i) {
+      lu.block(i, i).diagonal().setOnes();  // without springs the spin rows stay the identity
+      add(i, 0, i, 0, flow_gradient[i], -gamma);
+    }
+    for (const auto& B : kblocks) add(B.row, 0, B.col, 0, B.m, -gamma / drag[B.row]);  // dv/dx
+    for (const SlotJac& sj : bonded) {
+      // The slot's part of the reduced matrix: -gamma (Dv; Dw) E^-1 (Rv, Rw), side by side
+      const std::uint32_t side_p[2] = {sj.i, sj.j};
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+          add(side_p[a], 0, side_p[b], 0, sj.Dv[a] * sj.ERv[b], -gamma);
+          add(side_p[a], 0, side_p[b], 1, sj.Dv[a] * sj.ERw[b], -gamma);
+          add(side_p[a], 1, side_p[b], 0, sj.Dw[a] * sj.ERv[b], -gamma);
+          add(side_p[a], 1, side_p[b], 1, sj.Dw[a] * sj.ERw[b], -gamma);
+        }
+    }
     // Slots without a spring (free, or separated pairs) relax with 1/tau_slip: solved outside the LU.
     free_diag = 1.0 + gamma / tau_slip;
-    const std::size_t m = spring ? 2 * nx : nx;
-    // The pattern depends on the pairs and bonds only (every entry of a block is a triplet): while
-    // the triplets' places are those of the last set-up, their values go straight to the entries
-    // found then (setFromTriplets sorts and sums anew: a seventh of the reference case's run time).
-    const bool same_pattern =
-        klu_sym && pmat.rows() == Eigen::Index(m) && trip_at.size() == trip.size() &&
-        std::equal(trip.begin(), trip.end(), trip_rc.begin(),
-                   [](const Eigen::Triplet<double>& e, std::uint64_t rc) { return key(e.row(), e.col()) == rc; });
-    if (same_pattern) {
-      double* v = pmat.valuePtr();
-      std::fill(v, v + pmat.nonZeros(), 0.0);
-      for (std::size_t e = 0; e < trip.size(); ++e) v[trip_at[e]] += trip[e].value();
-    } else {
-      pmat.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
-      pmat.setFromTriplets(trip.begin(), trip.end());
-      pmat.makeCompressed();
-      trip_rc.resize(trip.size());
-      trip_at.resize(trip.size());
-      const int* outer = pmat.outerIndexPtr();
-      const int* inner = pmat.innerIndexPtr();
-      for (std::size_t e = 0; e < trip.size(); ++e) {
-        const int r = trip[e].row(), c = trip[e].col();
-        trip_rc[e] = key(std::uint32_t(r), std::uint32_t(c));
-        trip_at[e] = static_cast<std::size_t>(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
-      }
-    }
-    const int mi = static_cast<int>(m);
-    int* ap = pmat.outerIndexPtr();
-    int* ai = pmat.innerIndexPtr();
-    double* ax = pmat.valuePtr();
-    lu_ok = false;
-    if (!same_pattern) {
-      free_lu();
-      klu_sym = klu_analyze(mi, ap, ai, &klu);
-      if (!klu_sym) return 1;
-      ++pattern_analyses;
-    }
-    // The same pattern: the pivots of the last factorization, unless they have become poor.
-    if (klu_num && klu_refactor(ap, ai, ax, klu_sym, klu_num, &klu) && klu_rcond(klu_sym, klu_num, &klu) &&
-        klu.rcond > 1e-10) {
-      lu_ok = true;
-    } else {
-      if (klu_num) klu_free_numeric(&klu_num, &klu);
-      klu_num = klu_factor(ap, ai, ax, klu_sym, &klu);
-      lu_ok = klu_num != nullptr;
-    }
+    lu_ok = lu.factor();
+    if (!lu_ok) ++lu_refusals;  // an ill-conditioned pivot block: CVODE retries with a smaller step
     return lu_ok ? 0 : 1;
   }
 
@@ -610,33 +563,31 @@ struct Overdamped::Impl {
   /// the springs' coupling let Newton converge to a wrong state).
   int precondition_solve(const double* r, double* z) {
     if (!lu_ok) return 1;
-    const Eigen::Index m = pmat.rows();
     const std::size_t nx = 3 * n;
     using V3 = Eigen::Map<const Eigen::Vector3d>;
     using V6 = Eigen::Matrix<double, 6, 1>;
     // unbonded slots: their own decay; positions and spins: the LU
     for (std::size_t q = nx; q < size(); ++q) z[q] = r[q] / free_diag;
-    rhs_c.setZero(m);
-    for (std::size_t q = 0; q < nx; ++q) rhs_c[Eigen::Index(q)] = r[q];
+    rhs_c.resize(n);
+    for (std::size_t i = 0; i < n; ++i) rhs_c[i] << V3(r + 3 * i), Eigen::Vector3d::Zero();
     slot_g.resize(bonded.size());
     for (std::size_t b = 0; b < bonded.size(); ++b) {
       const SlotJac& s = bonded[b];
       V6 t = Eigen::Map<const V6>(r + s.y);
       t.head<3>() -= s.Rv[0] * V3(r + 3 * s.i) + s.Rv[1] * V3(r + 3 * s.j);
       slot_g[b] = s.Ei * t;
-      const std::size_t side_p[2] = {3 * s.i, 3 * s.j};
+      const std::uint32_t side_p[2] = {s.i, s.j};
       for (int a = 0; a < 2; ++a) {
-        rhs_c.segment<3>(Eigen::Index(side_p[a])) += setup_gamma * (s.Dv[a] * slot_g[b]);
-        rhs_c.segment<3>(Eigen::Index(nx + side_p[a])) += setup_gamma * (s.Dw[a] * slot_g[b]);
+        rhs_c[side_p[a]].head<3>() += setup_gamma * (s.Dv[a] * slot_g[b]);
+        rhs_c[side_p[a]].tail<3>() += setup_gamma * (s.Dw[a] * slot_g[b]);
       }
     }
-    if (!klu_solve(klu_sym, klu_num, static_cast<int>(m), 1, rhs_c.data(), &klu)) return 1;
-    for (std::size_t q = 0; q < nx; ++q) z[q] = rhs_c[Eigen::Index(q)];
+    lu.solve(rhs_c);
+    for (std::size_t i = 0; i < n; ++i) Eigen::Map<Eigen::Vector3d>(z + 3 * i) = rhs_c[i].head<3>();
     for (std::size_t b = 0; b < bonded.size(); ++b) {
       const SlotJac& s = bonded[b];
-      const auto x = [&](std::size_t o) { return rhs_c.segment<3>(Eigen::Index(o)); };
-      Eigen::Map<V6>(z + s.y) = slot_g[b] + s.ERv[0] * x(3 * s.i) + s.ERv[1] * x(3 * s.j) +
-                                s.ERw[0] * x(nx + 3 * s.i) + s.ERw[1] * x(nx + 3 * s.j);
+      Eigen::Map<V6>(z + s.y) = slot_g[b] + s.ERv[0] * rhs_c[s.i].head<3>() + s.ERv[1] * rhs_c[s.j].head<3>() +
+                                s.ERw[0] * rhs_c[s.i].tail<3>() + s.ERw[1] * rhs_c[s.j].tail<3>();
     }
     return 0;
   }
@@ -649,7 +600,6 @@ struct Overdamped::Impl {
   /// A new solver from state y0 at t0.
   void start(const std::vector<double>& y0, double t0) {
     free_solver();
-    free_lu();  // pivots from before would make a resumed run differ from the uninterrupted one
     ++restarts;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
     const std::size_t m = size();
@@ -963,6 +913,7 @@ void Overdamped::summary(nlohmann::json& j) const {
                      {"bond_formation_events", m.formations},
                      {"bond_roots_held", m.holds},
                      {"preconditioner_pattern_analyses", m.pattern_analyses},
+                     {"preconditioner_refusals", m.lu_refusals},
                      {"spring_slots", m.cap},
                      {"last_internal_step_s", m.last_h}};
 }
