@@ -75,6 +75,7 @@ struct Overdamped::Impl {
     Eigen::Matrix<double, 6, 3> Rw[2];            // d(rates)/dw of side i, j
     Eigen::Matrix<double, 3, 6> Dv[2], Dw[2];     // dv, dw of side i, j by the six elongations
     Eigen::Matrix<double, 6, 6> Ei;               // (I + gamma S)^-1, S the slip beyond the cap
+    bool slipping = false;                        // S != 0 (else Ei = I)
     Eigen::Matrix<double, 6, 3> ERv[2], ERw[2];   // Ei Rv (sliding rows), Ei Rw of side i, j
   };
   std::vector<SlotJac> bonded;
@@ -474,6 +475,7 @@ struct Overdamped::Impl {
             C6.block<3, 3>(3 * b, 3 * b) = Cb;
             // the slip beyond the cap, -(|xi| - d_max)/(tau |xi|) xi, differentiated (zero below it)
             if (const double m0 = z0[b].norm(); m0 > d_max && !st.cap_is_event()) {
+              s.slipping = true;
               const Eigen::Vector3d e0 = z0[b] / m0;
               S6.block<3, 3>(3 * b, 3 * b) =
                   ((1.0 - d_max / m0) * Eigen::Matrix3d::Identity() + (d_max / m0) * e0 * e0.transpose()) / tau_slip;
@@ -487,8 +489,10 @@ struct Overdamped::Impl {
             C6 = Bi * C6 * B;
             S6 = Bi * S6 * B;
           }
-          double rc = 0.0;  // I + gamma S, S >= 0: never singular
-          BlockLU::invert(Eigen::Matrix<double, 6, 6>::Identity() + gamma * S6, s.Ei, rc);
+          // I + gamma S (S >= 0: never singular); I for a spring within its cap, as most are
+          double rc = 0.0;
+          if (s.slipping) BlockLU::invert(Eigen::Matrix<double, 6, 6>::Identity() + gamma * S6, s.Ei, rc);
+          else s.Ei.setIdentity();
         }
         // R: rows (sliding 0-2, bending 3-5) by the velocity (v) or spin (w) of side 0 (i), 1 (j)
         // (spring::rates). Of the carrying of the elongations with the turning axis, -n (ndot . xi)
@@ -516,7 +520,13 @@ struct Overdamped::Impl {
         s.Dv[1] = (lc.f_s / drag[j]) * Cs;
         s.Dw[0] = rot_mobility[i] * N * (lc.ti_s * Cs + (st.bending ? lc.ti_b : 0.0) * Cb);
         s.Dw[1] = rot_mobility[j] * N * (lc.tj_s * Cs + (st.bending ? lc.tj_b : 0.0) * Cb);
-        for (int b = 0; b < 2; ++b) s.ERv[b] = s.Ei.leftCols<3>() * s.Rv[b], s.ERw[b] = s.Ei * s.Rw[b];
+        for (int b = 0; b < 2; ++b)
+          if (s.slipping) {
+            s.ERv[b] = s.Ei.leftCols<3>() * s.Rv[b], s.ERw[b] = s.Ei * s.Rw[b];
+          } else {
+            s.ERv[b] << s.Rv[b], Eigen::Matrix3d::Zero();
+            s.ERw[b] = s.Rw[b];
+          }
         bonded.push_back(s);
       }
     }
@@ -575,7 +585,7 @@ struct Overdamped::Impl {
       const SlotJac& s = bonded[b];
       V6 t = Eigen::Map<const V6>(r + s.y);
       t.head<3>() -= s.Rv[0] * V3(r + 3 * s.i) + s.Rv[1] * V3(r + 3 * s.j);
-      slot_g[b] = s.Ei * t;
+      slot_g[b] = s.slipping ? V6(s.Ei * t) : t;
       const std::uint32_t side_p[2] = {s.i, s.j};
       for (int a = 0; a < 2; ++a) {
         rhs_c[side_p[a]].head<3>() += setup_gamma * (s.Dv[a] * slot_g[b]);

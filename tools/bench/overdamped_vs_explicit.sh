@@ -2,12 +2,16 @@
 # The reference case's first revolution with the study's explicit update (configs/reference.yaml,
 # semi_implicit euler at 3e-9 s) and with `overdamped` (configs/reference-overdamped.yaml, run to
 # strain 12.7 as the explicit one), run at the same time so that both see the same machine; cost as
-# process CPU time (user + sys). Prints <Df> over the revolution, Df_final and the cost ratio
+# process CPU time (user + sys). The overdamped run lasts about a second against the explicit one's
+# minutes, so it runs REPEAT times (default 7) one after another beside the explicit run, and the
+# ratio uses the median of its CPU times (a single short run measures whatever else the machine did
+# in that second). Prints <Df> over the revolution, Df_final and the cost ratio
 # (docs/benchmarks-work-precision.md, "overdamped").
-#   tools/bench/overdamped_vs_explicit.sh [build/aggflow] [OUT]
+#   tools/bench/overdamped_vs_explicit.sh [build/aggflow] [OUT] [REPEAT]
 set -euo pipefail
 AGG=${1:-build/aggflow}
 OUT=${2:-build/bench-overdamped}
+REPEAT=${3:-7}
 rm -rf "$OUT" && mkdir -p "$OUT"
 run() {  # name config sets...
   local name=$1 cfg=$2; shift 2
@@ -15,18 +19,29 @@ run() {  # name config sets...
     --set run.checkpoint_interval_strain=0 >/dev/null 2>"$OUT/$name.err"
 }
 run explicit configs/reference.yaml &
-run overdamped configs/reference-overdamped.yaml --set run.duration_strain=12.7 --set run.until_steady=false &
+explicit=$!
+for k in $(seq "$REPEAT"); do
+  run "overdamped$k" configs/reference-overdamped.yaml --set run.duration_strain=12.7 --set run.until_steady=false
+done
+kill -0 "$explicit" 2>/dev/null || echo "warning: the explicit run ended before the last overdamped run" >&2
 wait
-/usr/bin/python3 - "$OUT" <<'PY'
-import json, sys
-out = sys.argv[1]
-r = {}
-for n in ("explicit", "overdamped"):
+/usr/bin/python3 - "$OUT" "$REPEAT" <<'PY'
+import json, statistics, sys
+out, repeat = sys.argv[1], int(sys.argv[2])
+def load(n):
     j = json.load(open(f"{out}/{n}/summary.json"))
     u, s, e = map(float, open(f"{out}/{n}.time").read().split()[-3:])
-    r[n] = dict(df=j["df_mean_last_rotation"], final=j["df_final"], cpu=u + s, wall=e,
+    return dict(df=j["df_mean_last_rotation"], final=j["df_final"], cpu=u + s, wall=e,
                 steps=j.get("overdamped", {}).get("internal_steps", j["steps"]))
-    print(f"{n:10s} <Df> {r[n]['df']:.6f}  Df_final {r[n]['final']:.6f}  steps {r[n]['steps']}  cpu {u + s:.1f} s  wall {e:.1f} s")
-print(f"|<Df> difference| {abs(r['explicit']['df'] - r['overdamped']['df']):.4f}; "
-      f"cost ratio explicit/overdamped (CPU) {r['explicit']['cpu'] / r['overdamped']['cpu']:.1f}")
+ex = load("explicit")
+od = [load(f"overdamped{k}") for k in range(1, repeat + 1)]
+cpus = sorted(r["cpu"] for r in od)
+med = statistics.median(cpus)
+print(f"explicit   <Df> {ex['df']:.6f}  Df_final {ex['final']:.6f}  steps {ex['steps']}  cpu {ex['cpu']:.1f} s  wall {ex['wall']:.1f} s")
+print(f"overdamped <Df> {od[0]['df']:.6f}  Df_final {od[0]['final']:.6f}  steps {od[0]['steps']}  "
+      f"cpu median {med:.2f} s of {repeat} runs (min {cpus[0]:.2f}, max {cpus[-1]:.2f})")
+if len({(r["df"], r["final"], r["steps"]) for r in od}) != 1:
+    print("warning: the overdamped runs differ from each other")
+print(f"|<Df> difference| {abs(ex['df'] - od[0]['df']):.4f}; cost ratio explicit/overdamped (CPU, median) "
+      f"{ex['cpu'] / med:.1f} (range {ex['cpu'] / cpus[-1]:.1f}-{ex['cpu'] / cpus[0]:.1f})")
 PY
