@@ -2,16 +2,17 @@
 # The reference case's first revolution with the study's explicit update (configs/reference.yaml,
 # semi_implicit euler at 3e-9 s) and with `overdamped` (configs/reference-overdamped.yaml, run to
 # strain 12.7 as the explicit one), run at the same time so that both see the same machine; cost as
-# process CPU time (user + sys). The overdamped run lasts about a second against the explicit one's
-# minutes, so it runs REPEAT times (default 7) one after another beside the explicit run, and the
-# ratio uses the median of its CPU times (a single short run measures whatever else the machine did
-# in that second). Prints <Df> over the revolution, Df_final and the cost ratio
+# process CPU time (user + sys). The overdamped run lasts seconds against the explicit one's
+# minutes, so it runs again and again, one run after another, for as long as the explicit run lasts
+# (at least REPEAT times, default 3), and the ratio uses the median of its CPU times: both then
+# sample the same minutes of the machine (a single short run measures whatever else the machine did
+# in its second). Prints <Df> over the revolution, Df_final and the cost ratio
 # (docs/benchmarks-work-precision.md, "overdamped").
 #   tools/bench/overdamped_vs_explicit.sh [build/aggflow] [OUT] [REPEAT]
 set -euo pipefail
 AGG=${1:-build/aggflow}
 OUT=${2:-build/bench-overdamped}
-REPEAT=${3:-7}
+REPEAT=${3:-3}
 rm -rf "$OUT" && mkdir -p "$OUT"
 run() {  # name config sets...
   local name=$1 cfg=$2; shift 2
@@ -20,12 +21,13 @@ run() {  # name config sets...
 }
 run explicit configs/reference.yaml &
 explicit=$!
-for k in $(seq "$REPEAT"); do
+k=0
+while [ "$k" -lt "$REPEAT" ] || kill -0 "$explicit" 2>/dev/null; do
+  k=$((k + 1))
   run "overdamped$k" configs/reference-overdamped.yaml --set run.duration_strain=12.7 --set run.until_steady=false
 done
-kill -0 "$explicit" 2>/dev/null || echo "warning: the explicit run ended before the last overdamped run" >&2
 wait
-/usr/bin/python3 - "$OUT" "$REPEAT" <<'PY'
+/usr/bin/python3 - "$OUT" "$k" <<'PY'
 import json, statistics, sys
 out, repeat = sys.argv[1], int(sys.argv[2])
 def load(n):
