@@ -6,8 +6,9 @@
 //
 // The vector is an ordinary serial vector (N_VGetArrayPointer, N_VClone and N_VDestroy work on it;
 // clones share the operations). The element-wise operations give the serial ones' results bit for
-// bit; the reductions sum in four interleaved partial sums, a fixed order, so that results do not
-// depend on alignment or on the run, but differ from the serial ones' in the last bits.
+// bit (but N_VLinearCombination adds two vectors per pass); the reductions sum in four interleaved
+// partial sums, a fixed order, so that results do not depend on alignment or on the run, but differ
+// from the serial ones' in the last bits.
 
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
