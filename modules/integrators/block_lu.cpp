@@ -31,7 +31,8 @@ void BlockLU::analyse(std::size_t nodes, std::vector<std::pair<std::uint32_t, st
     adj[i].insert(j), adj[j].insert(i);
   }
   // Minimum degree (ties: the lowest label, for a deterministic order); eliminating a node joins its
-  // remaining neighbours (the fill), which are its links.
+  // remaining neighbours (the fill), which are its links. The O(n^2) search is nothing beside a
+  // factorization for aggregates of hundreds of particles, and runs only when the pairs change.
   order_.clear(), pos_.assign(n, 0);
   std::vector<std::vector<std::uint32_t>> later(n);  // by node: its neighbours when eliminated
   std::vector<char> done(n, 0);
