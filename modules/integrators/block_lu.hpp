@@ -7,7 +7,8 @@
 // does the same arithmetic in fixed-size 6x6 products.
 //
 // No pivoting across blocks: the factorization refuses (factor() returns false) when a pivot block
-// is ill-conditioned, and the caller falls back to a pivoting LU.
+// is ill-conditioned; the overdamped integrator then refuses the set-up, and CVODE retries with a
+// smaller step.
 
 #include <Eigen/Core>
 
@@ -43,7 +44,6 @@ class BlockLU {
   /// Eigen's PartialPivLU<6x6>::inverse() goes through its general blocked triangular solves.
   static bool invert(const Block& a, Block& inv, double& rcond);
 
-  std::size_t nodes() const { return order_.size(); }
   /// Blocks, with fill (the diagonal ones included).
   std::size_t blocks() const { return blocks_.size(); }
 
