@@ -169,7 +169,9 @@ TEST_CASE("overdamped: the preconditioner holds the stiff springs' coupling to t
   // Reference aggregate 1 with stiff springs (F*t = 10): without the springs' blocks in the
   // preconditioner, GMRES took 9.2 iterations per Newton iteration and 64 % of the steps had a
   // Newton failure (docs/benchmarks-work-precision.md); with them, about 3 and 3 %.
-  auto sim = test::make_sim(reference_aggregate(10, 0.5), "od-precond", {"neighbors.skin_rel=0.5"});
+  // At CVODE's own GMRES tolerance, at which those figures were taken (the default, 0.5, needs fewer).
+  auto sim = test::make_sim(reference_aggregate(10, 0.5), "od-precond",
+                            {"neighbors.skin_rel=0.5", "integrator.linear_tolerance=0.05"});
   const RunResult r = sim->run();
   const auto& od = r.summary["overdamped"];
   const double newton = od["newton_iterations"].get<double>(), steps = od["internal_steps"].get<double>();
@@ -183,14 +185,34 @@ TEST_CASE("overdamped: the reduced preconditioner solve inverts I - gamma J", "[
   // With a set-up at every step, the preconditioner is the Newton matrix of that step but for the
   // terms it leaves out (of order |xi|/r): GMRES then converges in about one iteration. A solve
   // through the positions and spins that did not invert the full matrix (a wrong block, a wrong
-  // sign) takes several (docs/integrators.md, "Solver").
+  // sign) takes several (docs/integrators.md, "Solver"). At CVODE's own GMRES tolerance: a looser
+  // one would let a wrong preconditioner pass with fewer iterations.
   auto sim = test::make_sim(reference_aggregate(10, 0.5), "od-reduced",
-                            {"neighbors.skin_rel=0.5", "integrator.setup_interval_steps=1"});
+                            {"neighbors.skin_rel=0.5", "integrator.setup_interval_steps=1",
+                             "integrator.linear_tolerance=0.05"});
   const RunResult r = sim->run();
   const auto& od = r.summary["overdamped"];
   const double newton = od["newton_iterations"].get<double>();
   INFO("Krylov per Newton " << od["krylov_iterations"].get<double>() / newton);
   CHECK(od["krylov_iterations"].get<double>() / newton < 1.3);
+}
+
+TEST_CASE("overdamped: a looser GMRES tolerance saves Krylov iterations, not accuracy", "[overdamped]") {
+  // linear_tolerance is CVODE's epslin: at 0.5 (the default) GMRES stops ten times earlier than at
+  // CVODE's 0.05, and the Newton iteration makes up the rest (docs/integrators.md, "Solver").
+  auto run_at = [](const std::string& tol, const std::string& name) {
+    auto sim = test::make_sim(reference_aggregate(0.1, 1.5), name, {"integrator.linear_tolerance=" + tol});
+    const RunResult r = sim->run();
+    return std::make_pair(r.summary["df_final"].get<double>(), r.summary["overdamped"]);
+  };
+  const auto [df_tight, od_tight] = run_at("0.05", "od-lintol-tight");
+  const auto [df_loose, od_loose] = run_at("0.5", "od-lintol-loose");
+  const auto per_newton = [](const nlohmann::json& od) {
+    return od["krylov_iterations"].get<double>() / od["newton_iterations"].get<double>();
+  };
+  INFO("Krylov per Newton " << per_newton(od_tight) << " at 0.05, " << per_newton(od_loose) << " at 0.5");
+  CHECK(per_newton(od_loose) < 0.9 * per_newton(od_tight));
+  CHECK(df_loose == Approx(df_tight).margin(1e-4));
 }
 
 TEST_CASE("overdamped: cap_mode reset replaces a spring at d_max as the explicit scheme does", "[overdamped]") {

@@ -31,7 +31,7 @@ namespace aggflow::modules {
 // checkpoint and at the first step.
 struct Overdamped::Impl {
   // settings
-  double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel;
+  double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel, linear_tolerance;
   int max_order, krylov_dim, max_newton, setup_interval;
   long long max_steps;
 
@@ -653,6 +653,11 @@ struct Overdamped::Impl {
     check(CVodeSetLSetupFrequency(mem, setup_interval), "CVodeSetLSetupFrequency");
     check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
     check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
+    // GMRES stops at linear_tolerance times the Newton iteration's own tolerance (CVODE's epslin,
+    // 0.05 by default there). The preconditioner is nearly the Newton matrix, so one Krylov
+    // iteration mostly suffices and a tighter solve buys no faster Newton convergence: 0.5 cost the
+    // reference case's first revolution 12 % fewer instructions (docs/integrators.md, "Solver").
+    check(CVodeSetEpsLin(mem, linear_tolerance), "CVodeSetEpsLin");
     if (spring && cap > 0) {
       const std::size_t per = roots_per_slot();
       check(CVodeRootInit(mem, static_cast<int>(per * cap), &Impl::cv_roots), "CVodeRootInit");
@@ -768,7 +773,7 @@ void Overdamped::declare(ParamDecl& d) {
          "run.dt_s when the config does not give it, as a strain (the output step; the internal steps adapt)")
       .positive();
   d.real("rtol", 1e-10, "1", "relative tolerance of the error control (CVODE reltol)").non_negative().max(0.1);
-  d.real("atol_position_rel_gap", 1e-4, "1",
+  d.real("atol_position_rel_gap", 3e-4, "1",
          "absolute tolerance of the positions as a fraction of the equilibrium surface gap")
       .positive();
   d.real("atol_spring_rel_load", 1e-4, "1",
@@ -786,6 +791,10 @@ void Overdamped::declare(ParamDecl& d) {
             "most internal steps between set-ups of the preconditioner (CVODE's msbp, whose own default is 20)")
       .min(1).max(1000);
   d.integer("krylov_dim", 10, "largest Krylov subspace of the GMRES linear solver").min(1).max(200);
+  d.real("linear_tolerance", 0.5, "1",
+         "tolerance of the GMRES solve as a fraction of the Newton iteration's (CVODE's epslin, whose own default "
+         "is 0.05)")
+      .positive().max(1.0);
   d.integer("max_steps", 1000000, "most internal steps within one output step (run.dt_s)").min(1);
 }
 
@@ -799,6 +808,7 @@ Overdamped::Overdamped(const Params& p, const Scene&) : impl_(std::make_unique<I
   m.slip_time_rel = p.real("slip_time_rel");
   m.max_order = static_cast<int>(p.integer("max_order"));
   m.krylov_dim = static_cast<int>(p.integer("krylov_dim"));
+  m.linear_tolerance = p.real("linear_tolerance");
   m.setup_interval = static_cast<int>(p.integer("setup_interval_steps"));
   m.max_newton = static_cast<int>(p.integer("max_newton_iterations"));
   m.max_steps = p.integer("max_steps");
