@@ -76,10 +76,13 @@ struct Overdamped::Impl {
     Eigen::Matrix<double, 3, 6> Dv[2], Dw[2];     // dv, dw of side i, j by the six elongations
     Eigen::Matrix<double, 6, 6> Ei;               // (I + gamma S)^-1, S the slip beyond the cap
     bool slipping = false;                        // S != 0 (else Ei = I)
-    Eigen::Matrix<double, 6, 3> ERv[2], ERw[2];   // Ei Rv (sliding rows), Ei Rw of side i, j
+    Eigen::Matrix<double, 6, 3> ERv, ERw[2];      // Ei Rv of side j (sliding rows; side i's is -ERv), Ei Rw of i, j
   };
   std::vector<SlotJac> bonded;
   std::vector<JacobianBlocks::Block> kblocks;  // the stiff part of dF/dx (stiff_blocks)
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> stiff_order;  // stiff_blocks' scratch: (pair, block)
+  std::vector<Eigen::Matrix3d> stiff_diag;
+  std::vector<char> stiff_has;
   double setup_gamma = 0.0;                    // the gamma the LU was set up with
   BlockLU lu;                                          // per particle: its position and spin rows
   std::vector<std::pair<std::uint32_t, std::uint32_t>> lu_pairs;  // the pattern of this set-up
@@ -408,22 +411,28 @@ struct Overdamped::Impl {
   /// laws of one pair summed, and the diagonal blocks as minus the sum of a row's off-diagonal ones
   /// (pair forces depend on differences of positions only). The pattern then follows the contacts.
   void stiff_blocks() {
-    std::unordered_map<std::uint64_t, std::size_t> at;
-    kblocks.clear();
-    std::vector<Eigen::Matrix3d> diag(n, Eigen::Matrix3d::Zero());
-    std::vector<char> has(n, 0);
-    for (const auto& B : jac.blocks) {
+    // Sorted by pair, then by block (the laws' order), with scratch kept between set-ups: a hash
+    // map here allocated a node per pair and set-up.
+    stiff_order.clear();
+    for (std::uint32_t b = 0; b < jac.blocks.size(); ++b) {
+      const auto& B = jac.blocks[b];
       if (B.row == B.col) continue;
       const double g = (trial.x[B.col] - trial.x[B.row]).norm() - trial.radius[B.row] - trial.radius[B.col];
-      if (g >= st.bond_gap + slot_margin) continue;
-      const auto [it, fresh] = at.emplace(key(B.row, B.col), kblocks.size());
-      if (fresh) kblocks.push_back({B.row, B.col, B.m});
-      else kblocks[it->second].m += B.m;
-      diag[B.row] -= B.m;
-      has[B.row] = 1;
+      if (g < st.bond_gap + slot_margin) stiff_order.emplace_back(key(B.row, B.col), b);
+    }
+    std::sort(stiff_order.begin(), stiff_order.end());
+    kblocks.clear();
+    stiff_diag.assign(n, Eigen::Matrix3d::Zero());
+    stiff_has.assign(n, 0);
+    for (std::size_t q = 0; q < stiff_order.size(); ++q) {
+      const auto& B = jac.blocks[stiff_order[q].second];
+      if (q > 0 && stiff_order[q].first == stiff_order[q - 1].first) kblocks.back().m += B.m;
+      else kblocks.push_back({B.row, B.col, B.m});
+      stiff_diag[B.row] -= B.m;
+      stiff_has[B.row] = 1;
     }
     for (std::uint32_t i = 0; i < n; ++i)
-      if (has[i]) kblocks.push_back({i, i, diag[i]});
+      if (stiff_has[i]) kblocks.push_back({i, i, stiff_diag[i]});
   }
 
   int precondition_setup(double t, const double* yv, int* jcur, double gamma) {
@@ -449,7 +458,7 @@ struct Overdamped::Impl {
         const Eigen::Vector3d d = trial.x[j] - trial.x[i];
         const double r = d.norm();
         if (pair_slot[k] == kNoSlot || lost[pair_slot[k]] || r - ri - rj >= st.bond_gap) continue;
-        SlotJac s;
+        SlotJac& s = bonded.emplace_back();  // in place: the block is 1.3 kB
         s.i = i, s.j = j, s.y = nx + 6 * std::size_t(pair_slot[k]);
         const Eigen::Vector3d nn = d / r;
         const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - nn * nn.transpose();
@@ -520,14 +529,14 @@ struct Overdamped::Impl {
         s.Dv[1] = (lc.f_s / drag[j]) * Cs;
         s.Dw[0] = rot_mobility[i] * N * (lc.ti_s * Cs + (st.bending ? lc.ti_b : 0.0) * Cb);
         s.Dw[1] = rot_mobility[j] * N * (lc.tj_s * Cs + (st.bending ? lc.tj_b : 0.0) * Cb);
-        for (int b = 0; b < 2; ++b)
-          if (s.slipping) {
-            s.ERv[b] = s.Ei.leftCols<3>() * s.Rv[b], s.ERw[b] = s.Ei * s.Rw[b];
-          } else {
-            s.ERv[b] << s.Rv[b], Eigen::Matrix3d::Zero();
-            s.ERw[b] = s.Rw[b];
-          }
-        bonded.push_back(s);
+        // Rv of side i is -Rv of side j, so E^-1 Rv is kept for side j only; within the cap, E = I
+        if (s.slipping) {
+          s.ERv = s.Ei.leftCols<3>() * s.Rv[1];
+          for (int b = 0; b < 2; ++b) s.ERw[b] = s.Ei * s.Rw[b];
+        } else {
+          s.ERv << s.Rv[1], Eigen::Matrix3d::Zero();
+          for (int b = 0; b < 2; ++b) s.ERw[b] = s.Rw[b];
+        }
       }
     }
     // The pattern: the stiff pairs and the bonded ones. While it stays, so do the order and the fill.
@@ -552,14 +561,20 @@ struct Overdamped::Impl {
     for (const auto& B : kblocks) add(B.row, 0, B.col, 0, B.m, -gamma / drag[B.row]);  // dv/dx
     for (const SlotJac& sj : bonded) {
       // The slot's part of the reduced matrix: -gamma (Dv; Dw) E^-1 (Rv, Rw), side by side
+      // (side i's E^-1 Rv is minus side j's; within the cap E^-1 Rv has no bending rows)
       const std::uint32_t side_p[2] = {sj.i, sj.j};
-      for (int a = 0; a < 2; ++a)
+      for (int a = 0; a < 2; ++a) {
+        const Eigen::Matrix3d xv = sj.slipping ? Eigen::Matrix3d(sj.Dv[a] * sj.ERv)
+                                               : Eigen::Matrix3d(sj.Dv[a].leftCols<3>() * sj.Rv[1]);
+        const Eigen::Matrix3d wv = sj.slipping ? Eigen::Matrix3d(sj.Dw[a] * sj.ERv)
+                                               : Eigen::Matrix3d(sj.Dw[a].leftCols<3>() * sj.Rv[1]);
+        add(side_p[a], 0, sj.j, 0, xv, -gamma), add(side_p[a], 0, sj.i, 0, xv, gamma);
+        add(side_p[a], 1, sj.j, 0, wv, -gamma), add(side_p[a], 1, sj.i, 0, wv, gamma);
         for (int b = 0; b < 2; ++b) {
-          add(side_p[a], 0, side_p[b], 0, sj.Dv[a] * sj.ERv[b], -gamma);
           add(side_p[a], 0, side_p[b], 1, sj.Dv[a] * sj.ERw[b], -gamma);
-          add(side_p[a], 1, side_p[b], 0, sj.Dw[a] * sj.ERv[b], -gamma);
           add(side_p[a], 1, side_p[b], 1, sj.Dw[a] * sj.ERw[b], -gamma);
         }
+      }
     }
     // Slots without a spring (free, or separated pairs) relax with 1/tau_slip: solved outside the LU.
     free_diag = 1.0 + gamma / tau_slip;
@@ -584,7 +599,7 @@ struct Overdamped::Impl {
     for (std::size_t b = 0; b < bonded.size(); ++b) {
       const SlotJac& s = bonded[b];
       V6 t = Eigen::Map<const V6>(r + s.y);
-      t.head<3>() -= s.Rv[0] * V3(r + 3 * s.i) + s.Rv[1] * V3(r + 3 * s.j);
+      t.head<3>() -= s.Rv[1] * (V3(r + 3 * s.j) - V3(r + 3 * s.i));  // Rv of side i is -Rv of side j
       slot_g[b] = s.slipping ? V6(s.Ei * t) : t;
       const std::uint32_t side_p[2] = {s.i, s.j};
       for (int a = 0; a < 2; ++a) {
@@ -596,8 +611,11 @@ struct Overdamped::Impl {
     for (std::size_t i = 0; i < n; ++i) Eigen::Map<Eigen::Vector3d>(z + 3 * i) = rhs_c[i].head<3>();
     for (std::size_t b = 0; b < bonded.size(); ++b) {
       const SlotJac& s = bonded[b];
-      Eigen::Map<V6>(z + s.y) = slot_g[b] + s.ERv[0] * rhs_c[s.i].head<3>() + s.ERv[1] * rhs_c[s.j].head<3>() +
-                                s.ERw[0] * rhs_c[s.i].tail<3>() + s.ERw[1] * rhs_c[s.j].tail<3>();
+      const Eigen::Vector3d dx = rhs_c[s.j].head<3>() - rhs_c[s.i].head<3>();
+      Eigen::Map<V6> zs(z + s.y);
+      zs = slot_g[b] + s.ERw[0] * rhs_c[s.i].tail<3>() + s.ERw[1] * rhs_c[s.j].tail<3>();
+      if (s.slipping) zs += s.ERv * dx;
+      else zs.head<3>() += s.Rv[1] * dx;
     }
     return 0;
   }
