@@ -2,11 +2,16 @@
 """Outcome and <Df> of `overdamped` sweep cases against the explicit update's figures of issue 18
 (at (Ff/p)max = 1e-9 N, five revolutions or to breakage, <Df> over the last revolution; measured
 with configs/reference.yaml at 3e-9 s, stop_on_breakage). The inertia-free limit depends on (F*n,
-F*t) only, so a sweep at another (Ff/p)max is compared on the same ratios. Prints a Markdown table.
+F*t) only, so a sweep at another (Ff/p)max is compared on the same ratios. Prints a Markdown table
+and, per label, the count of the same outcome and of survivors within 0.005 of the explicit <Df>.
 
-    tools/compare_explicit_table.py SWEEP_DIR [SWEEP_DIR ...]
+    tools/compare_explicit_table.py SWEEP_DIR [SWEEP_DIR ...] [--label KEY]
+
+Each cell is labelled with the case's (Ff/p)max, or with --label the value of another key of its
+config (for example integrator.slip_time_rel, for a sweep with that axis). A broken case shows
+its breakage strain.
 """
-import csv, json, os, sys
+import argparse, csv, json, os
 
 # issue 18's table: per aggregate 1-10, "B" = broke, else <Df> over the 5th revolution
 EXPLICIT = {
@@ -19,31 +24,52 @@ EXPLICIT = {
     (10, 10): "2.324 2.257 2.286 2.354 2.345 2.334 2.327 2.276 2.276 2.228",
 }
 
-got = {}  # (fn, ft) -> aggregate -> [(ffp, result)]
-for d in sys.argv[1:]:
+ap = argparse.ArgumentParser()
+ap.add_argument("sweep_dirs", nargs="+")
+ap.add_argument("--label", default=None, help="config key whose value labels a cell (default: study.ffp_max_N)")
+a = ap.parse_args()
+
+
+def config_value(cfg, dotted):
+    for part in dotted.split("."):
+        cfg = cfg[part]
+    return cfg
+
+
+got = {}  # (fn, ft) -> aggregate -> [(label, result)]
+for d in a.sweep_dirs:
     for r in csv.DictReader(open(os.path.join(d, "results.csv"))):
         j = json.load(open(os.path.join(d, "cases", r["case"], "summary.json")))
         revs = j.get("df_mean_per_revolution") or []
         key = (float(r["fn_ratio"]), float(r["ft_ratio"]))
-        res = "B" if r["outcome"] == "broke" else (revs[-1], len(revs), j.get("steady"))
-        got.setdefault(key, {}).setdefault(int(r["aggregate"]), []).append((float(r["ffp_max_N"]), res))
-print("| F*n | F*t | aggregate | explicit (5 rev.) | overdamped: (Ff/p)max, ⟨Df⟩ last rev. (revolutions) or B |")
+        res = ("B", j["strain"]) if r["outcome"] == "broke" else (revs[-1], len(revs), j.get("steady"))
+        label = float(r["ffp_max_N"]) if not a.label else config_value(j["config"], a.label)
+        got.setdefault(key, {}).setdefault(int(r["aggregate"]), []).append((label, res))
+name = "(Ff/p)max" if not a.label else a.label
+print(f"| F*n | F*t | aggregate | explicit (5 rev.) | overdamped: {name}, ⟨Df⟩ last rev. (revolutions) or B (strain) |")
 print("|---|---|---|---|---|")
-agree = total = 0
+agree, total, within, survivors = {}, {}, {}, {}
 for key, ex in EXPLICIT.items():
     exs = ex.split()
-    for a in range(1, 11):
-        if a not in got.get(key, {}):
+    for ag in range(1, 11):
+        if ag not in got.get(key, {}):
             continue
-        e = exs[a - 1]
+        e = exs[ag - 1]
         cells = []
-        for ffp, o in got[key][a]:
-            same = (o == "B") == (e == "B")
-            agree += same
-            total += 1
-            c = "B" if o == "B" else f"{o[0]:.3f} ({o[1]}{'' if o[2] else ', cap'})"
-            cells.append(f"{ffp:g}: {c}{'' if same else ' **differs**'}")
-        print(f"| {key[0]:g} | {key[1]:g} | {a} | {e} | {'; '.join(cells)} |")
-print(f"\nSame outcome in {agree} of {total} cases.")
+        for label, o in got[key][ag]:
+            same = (o[0] == "B") == (e == "B")
+            agree[label] = agree.get(label, 0) + same
+            total[label] = total.get(label, 0) + 1
+            if o[0] != "B" and e != "B":
+                survivors[label] = survivors.get(label, 0) + 1
+                within[label] = within.get(label, 0) + (abs(o[0] - float(e)) <= 0.005)
+            c = f"B ({o[1]:.1f})" if o[0] == "B" else f"{o[0]:.3f} ({o[1]}{'' if o[2] else ', cap'})"
+            cells.append(f"{label:g}: {c}{'' if same else ' **differs**'}")
+        print(f"| {key[0]:g} | {key[1]:g} | {ag} | {e} | {'; '.join(cells)} |")
+print()
+for label in total:
+    print(f"{name} {label:g}: the same outcome in {agree[label]} of {total[label]} cases; "
+          f"{within.get(label, 0)} of {survivors.get(label, 0)} survivors on both sides within 0.005.")
 low = [o for k, v in got.items() if k[0] < 1 for lst in v.values() for _, o in lst]
-print(f"F*n < 1: {len(low)} cases, survivors: {sum(1 for o in low if o != 'B')}")
+if low:
+    print(f"F*n < 1: {len(low)} cases, survivors: {sum(1 for o in low if o[0] != 'B')}")

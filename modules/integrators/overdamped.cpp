@@ -458,7 +458,7 @@ struct Overdamped::Impl {
         const Eigen::Vector3d d = trial.x[j] - trial.x[i];
         const double r = d.norm();
         if (pair_slot[k] == kNoSlot || lost[pair_slot[k]] || r - ri - rj >= st.bond_gap) continue;
-        SlotJac& s = bonded.emplace_back();  // in place: the block is 1.3 kB
+        SlotJac& s = bonded.emplace_back();  // in place: a slot is about 1.7 kB
         s.i = i, s.j = j, s.y = nx + 6 * std::size_t(pair_slot[k]);
         const Eigen::Vector3d nn = d / r;
         const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - nn * nn.transpose();
