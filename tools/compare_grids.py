@@ -31,7 +31,7 @@ for fn, ft in sorted(rows, key=lambda k: (-k[0], -k[1])):
     dt = [abs(float(n["breakage_time_s"]) / float(o["breakage_time_s"]) - 1) for o, n in ps
           if o["outcome"] == n["outcome"] == "broke"]
     nb = lambda i: sum(p[i]["outcome"] == "broke" for p in ps)
-    print(f"| {fn:g} | {ft:g} | {len(ps)} | {changed} | {nb(0)} → {nb(1)} | "
-          f"{max(dd):.4f} |" if dd else f"| {fn:g} | {ft:g} | {len(ps)} | {changed} | {nb(0)} → {nb(1)} | – |", end="")
-    print(f" {100 * max(dt):.1f} % |" if dt else " – |")
+    dd_cell = f"{max(dd):.4f}" if dd else "–"
+    dt_cell = f"{100 * max(dt):.1f} %" if dt else "–"
+    print(f"| {fn:g} | {ft:g} | {len(ps)} | {changed} | {nb(0)} → {nb(1)} | {dd_cell} | {dt_cell} |")
 print(f"\n{changed_all} of {len(new)} cases changed outcome.")
