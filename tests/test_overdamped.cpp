@@ -149,6 +149,37 @@ TEST_CASE("overdamped: a capped spring slides at (Ft)max as in the explicit sche
   CHECK(std::acos(std::min(1.0, axis(rigid->state()).dot(p))) > 2e-2);
 }
 
+TEST_CASE("overdamped: the cap's relaxation time is bounded by the shear where the springs are weak", "[overdamped]") {
+  // tau_slip = min(slip_time_rel zeta/k_t, slip_shear_rel d_max/(gamma-dot Rp)) (docs/integrators.md,
+  // "The cap and the bond events"); the doublet's (Ff/p)max = 1e-10 N sets gamma-dot = 265.26 1/s.
+  const double zeta = 6.0 * M_PI * 1e-3 * 1e-6, gd = 265.2582384864923, d_max = 0.04e-6, rp = 1e-6;
+  auto tau_at = [&](double ft, const char* name, std::vector<std::string> set = {}) {
+    auto sim = test::make_sim(doublet(ft, "{type: overdamped}", 0.5), name, set);
+    const RunResult r = sim->run();
+    return r.summary["overdamped"]["slip_time_s"].get<double>();
+  };
+  // F*t = 10: k_t = 2.5e-2 N/m, the drag's bound is the shorter
+  CHECK(tau_at(10, "od-tau-10") == Approx(0.01 * zeta / 2.5e-2).epsilon(1e-9));
+  // F*t = 0.01: k_t = 2.5e-5 N/m, the shear's bound is ten times shorter than the drag's
+  CHECK(tau_at(0.01, "od-tau-001") == Approx(5e-3 * d_max / (gd * rp)).epsilon(1e-9));
+  CHECK(tau_at(0.01, "od-tau-001-loose", {"integrator.slip_shear_rel=1"}) == Approx(0.01 * zeta / 2.5e-5).epsilon(1e-9));
+}
+
+TEST_CASE("overdamped: with the shear's bound on the cap, aggregate 1 at (1, 0.01) breaks where the explicit update does",
+          "[overdamped]") {
+  // The explicit update at (Ff/p)max = 1e-10 N (ten times less inertia than at 1e-9 N) breaks it at
+  // strain 48.29 (docs/study-results.md, "The disagreements, one by one"); with the drag's bound
+  // alone the cap's excess delayed the springs' unloading and the trajectory parted from it before
+  // strain 20. The breakage is converged in the cap's sharpness: slip_time_rel 1.5e-3 to 1e-4 all
+  // give 48.28.
+  auto sim = test::make_sim(reference_aggregate(0.01, 50.0), "od-a1-ft001",
+                            {"study.ffp_max_N=1.0e-9", "study.fn_ratio=1", "observables[0].stop_on_breakage=true",
+                             "neighbors.skin_rel=0.5"});
+  const RunResult r = sim->run();
+  REQUIRE(r.summary["broke"].get<bool>());
+  CHECK(r.summary["strain"].get<double>() == Approx(48.29).margin(0.25));
+}
+
 TEST_CASE("overdamped: the inertia-free limit depends on the force ratios only", "[overdamped]") {
   // (F*n, F*t) = (10, 0.1) at (Ff/p)max = 1e-9 N and 1e-11 N (shear rates 100x apart): the same
   // Df against strain, and the same shape.

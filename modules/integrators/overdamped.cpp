@@ -31,7 +31,7 @@ namespace aggflow::modules {
 // checkpoint and at the first step.
 struct Overdamped::Impl {
   // settings
-  double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel, linear_tolerance;
+  double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel, slip_shear_rel, linear_tolerance;
   int max_order, krylov_dim, max_newton, setup_interval;
   long long max_steps;
 
@@ -774,11 +774,20 @@ struct Overdamped::Impl {
       off = spring->history_offset();
       d_max = st.d_max_rel * 2.0 * rp;
     slot_margin = std::max(10.0 * st.bond_gap, 0.02 * rp);
-      // tau_slip: a fraction of the time in which a spring loads to d_max against the drag
+      // tau_slip: a fraction of the time in which a spring loads to d_max against the drag, and at
+      // most a fraction of the time in which the shear carries a particle by d_max. A spring sliding
+      // at v stands tau_slip v beyond d_max and keeps its full force that much longer when the motion
+      // reverses; the second bound keeps that excess a fixed share of d_max where the springs are weak
+      // against the flow (small F*t), and both depend on force ratios only (docs/integrators.md, "The
+      // cap and the bond events").
+      const double g = s.clock().shear_rate;
       tau_slip = slip_time_rel * drag[0] / st.k_t;
+      // (at the study's reference ratio F*t = 0.1 the two are equal at the defaults: a tie goes to
+      // the first, so that rounding does not pick between them differently at each shear rate)
+      if (const double shear = g > 0.0 ? slip_shear_rel * d_max / (g * rp) : tau_slip; shear < tau_slip * (1.0 - 1e-9))
+        tau_slip = shear;
       // A spring's error matters through its force: scale its tolerance by the elongation that the
       // drag force scale zeta gamma-dot Rp produces (stiff springs need finer elongations).
-      const double g = s.clock().shear_rate;
       spring_scale = g > 0.0 ? std::min(d_max, drag[0] * g * rp / st.k_t) : d_max;
     } else {
       d_max = rp, tau_slip = 1.0, spring_scale = rp;
@@ -803,6 +812,10 @@ void Overdamped::declare(ParamDecl& d) {
   d.real("slip_time_rel", 0.01, "1",
          "relaxation time of a spring beyond d_max (and of a removed spring) as a fraction of zeta/k_t")
       .positive().max(1.0);
+  d.real("slip_shear_rel", 5e-3, "1",
+         "the same relaxation time at most this fraction of d_max / (gamma-dot Rp), the time in which the shear "
+         "carries a particle by d_max (no bound without shear)")
+      .positive().max(1.0);
   d.integer("max_order", 5, "largest BDF order (1-5)").min(1).max(5);
   d.integer("max_newton_iterations", 3, "most Newton iterations of one step before it is retried smaller").min(1).max(50);
   d.integer("setup_interval_steps", 2,
@@ -824,6 +837,7 @@ Overdamped::Overdamped(const Params& p, const Scene&) : impl_(std::make_unique<I
   m.atol_load = p.real("atol_spring_rel_load");
   m.max_step_strain = p.real("max_step_strain");
   m.slip_time_rel = p.real("slip_time_rel");
+  m.slip_shear_rel = p.real("slip_shear_rel");
   m.max_order = static_cast<int>(p.integer("max_order"));
   m.krylov_dim = static_cast<int>(p.integer("krylov_dim"));
   m.linear_tolerance = p.real("linear_tolerance");
@@ -954,6 +968,7 @@ void Overdamped::summary(nlohmann::json& j) const {
                      {"preconditioner_refusals", m.lu_refusals},
                      {"spring_slots", m.cap},
                      {"last_internal_step_s", m.last_h}};
+  if (m.spring) j["overdamped"]["slip_time_s"] = m.tau_slip;  // the cap's relaxation time in use
 }
 
 }  // namespace aggflow::modules
