@@ -104,6 +104,71 @@ TEST_CASE("overdamped: a free sphere is advected at gamma-dot z and spins at gam
   }
 }
 
+TEST_CASE("overdamped with inertia: a sphere at rest relaxes to the flow in the Stokes times", "[overdamped]") {
+  // m dv/dt = zeta (u - v): v = u (1 - e^-t/tau), x = x0 + u (t - tau (1 - e^-t/tau)), tau = m/zeta;
+  // the spin alike to gamma-dot/2 with I/zeta_r (docs/integrators.md, "Inertia")
+  const double rp = 1e-6, rho = 1000.0, mu = 1e-3, gd = 265.259, z = 2.0e-6;
+  const double m = 4.0 / 3.0 * M_PI * rp * rp * rp * rho, zeta = 6.0 * M_PI * mu * rp;
+  const double tau = m / zeta, tau_r = 0.4 * m * rp * rp / (8.0 * M_PI * mu * rp * rp * rp), t = 2.0 * tau;
+  auto sim = test::make_sim(kFree, "od-free-inertia",
+                            {"integrator.inertia=true", "integrator.atol_position_rel_gap=1e-9",
+                             fmt::format("run.duration_s={:.17g}", t), fmt::format("run.dt_s={:.17g}", t / 8.0)});
+  sim->run();
+  const auto& s = sim->state();
+  const double u = gd * z;
+  CHECK(s.v[0].x() == Approx(u * (1.0 - std::exp(-t / tau))).epsilon(1e-5));
+  CHECK(s.x[0].x() == Approx(u * (t - tau * (1.0 - std::exp(-t / tau)))).epsilon(1e-5));
+  CHECK(s.omega[0].y() == Approx(0.5 * gd * (1.0 - std::exp(-t / tau_r))).epsilon(1e-5));
+  CHECK(s.x[0].z() == Approx(z).epsilon(1e-12));
+}
+
+TEST_CASE("overdamped with inertia: light particles give the inertia-free limit; with rpy it is refused",
+          "[overdamped]") {
+  // (Ff/p)max = 1e-9 N, where the Stokes number is 6e-4: at a thousandth of the density the
+  // inertial form must give the inertia-free Df
+  auto run_with = [](std::vector<std::string> set, const char* name) {
+    set.push_back("study.ffp_max_N=1.0e-9");
+    auto sim = test::make_sim(reference_aggregate(0.1, 1.0), name, set);
+    return sim->run().summary["df_final"].get<double>();
+  };
+  const double free = run_with({}, "od-inl-free");
+  const double light = run_with({"integrator.inertia=true", "particles.density_kg_m3=1"}, "od-inl-light");
+  CHECK(light == Approx(free).margin(2e-5));
+  CHECK_THROWS_WITH(test::make_sim(kFree, "od-inl-rpy", {"integrator.inertia=true", "flow.type=rpy"})->run(),
+                    Catch::Contains("needs flow free_draining"));
+}
+
+TEST_CASE("overdamped with inertia follows the explicit update where inertia decides the outcome", "[overdamped]") {
+  // Aggregate 5 at (F*n, F*t) = (1, 1), (Ff/p)max = 1e-9 N (docs/study-results.md, "The
+  // disagreements, one by one"): the explicit update keeps it whole through strain 25, the
+  // inertia-free limit breaks it at strain 6.5, and so does the explicit update at 1e-10 N.
+  const std::vector<std::string> study = {"study.aggregate=5", "study.ffp_max_N=1.0e-9", "study.fn_ratio=1",
+                                          "study.ft_ratio=1", "observables[0].stop_on_breakage=true",
+                                          "neighbors.skin_rel=0.5"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.end(), study.begin(), study.end());
+    return more;
+  };
+  auto free = test::make_sim(reference_aggregate(1, 7.0), "od-in5-free", with({}));
+  CHECK(free->run().summary["broke"].get<bool>());
+  auto inertial = test::make_sim(reference_aggregate(1, 7.0), "od-in5-inertia", with({"integrator.inertia=true"}));
+  CHECK_FALSE(inertial->run().summary["broke"].get<bool>());
+  // and the positions agree with the explicit update's at its step, 3e-9 s, at strain 3
+  auto a = test::make_sim(reference_aggregate(1, 3.0), "od-in5-a", with({"integrator.inertia=true"}));
+  a->run();
+  auto e = test::make_sim(reference_aggregate(1, 3.0), "ex-in5", with({"integrator.type=semi_implicit", "run.dt_s=3e-9"}));
+  e->run();
+  auto f = test::make_sim(reference_aggregate(1, 3.0), "od-in5-f", with({}));
+  f->run();
+  double dev_inertia = 0.0, dev_free = 0.0;
+  for (std::size_t i = 0; i < a->state().size(); ++i) {
+    dev_inertia = std::max(dev_inertia, (a->state().x[i] - e->state().x[i]).norm());
+    dev_free = std::max(dev_free, (f->state().x[i] - e->state().x[i]).norm());
+  }
+  INFO("largest distance to the explicit positions: with inertia " << dev_inertia << " m, without " << dev_free << " m");
+  CHECK(dev_inertia < 0.2 * dev_free);
+}
+
 TEST_CASE("overdamped: a rigid doublet tumbles with the analytic free-draining period", "[overdamped]") {
   // Torque balance of two touching spheres (half-distance a) turning rigidly at omega e_y in
   // u = gamma-dot z e_x: 2 zeta a^2 (gd sin^2 phi - omega) + 2 zeta_r (gd/2 - omega) = 0, so the

@@ -46,6 +46,13 @@ for d in a.sweep_dirs:
         label = float(r["ffp_max_N"]) if not a.label else config_value(j["config"], a.label)
         got.setdefault(key, {}).setdefault(int(r["aggregate"]), []).append((label, res))
 name = "(Ff/p)max" if not a.label else a.label
+
+
+def show(label):
+    """A label as the config writes it (true/false for a switch such as integrator.inertia)."""
+    return str(label).lower() if isinstance(label, bool) else f"{label:g}"
+
+
 print(f"| F*n | F*t | aggregate | explicit (5 rev.) | overdamped: {name}, ⟨Df⟩ last rev. (revolutions) or B (strain) |")
 print("|---|---|---|---|---|")
 agree, total, within, survivors = {}, {}, {}, {}
@@ -64,11 +71,11 @@ for key, ex in EXPLICIT.items():
                 survivors[label] = survivors.get(label, 0) + 1
                 within[label] = within.get(label, 0) + (abs(o[0] - float(e)) <= 0.005)
             c = f"B ({o[1]:.1f})" if o[0] == "B" else f"{o[0]:.3f} ({o[1]}{'' if o[2] else ', cap'})"
-            cells.append(f"{label:g}: {c}{'' if same else ' **differs**'}")
+            cells.append(f"{show(label)}: {c}{'' if same else ' **differs**'}")
         print(f"| {key[0]:g} | {key[1]:g} | {ag} | {e} | {'; '.join(cells)} |")
 print()
 for label in total:
-    print(f"{name} {label:g}: the same outcome in {agree[label]} of {total[label]} cases; "
+    print(f"{name} {show(label)}: the same outcome in {agree[label]} of {total[label]} cases; "
           f"{within.get(label, 0)} of {survivors.get(label, 0)} survivors on both sides within 0.005.")
 low = [o for k, v in got.items() if k[0] < 1 for lst in v.values() for _, o in lst]
 if low:

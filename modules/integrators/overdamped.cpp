@@ -5,6 +5,7 @@
 
 #include "aggflow/error.hpp"
 #include "aggflow/system.hpp"
+#include "modules/flow/free_draining/free_draining.hpp"
 #include "modules/interactions/tangential_spring.hpp"
 
 #include <cvode/cvode.h>
@@ -24,8 +25,8 @@
 
 namespace aggflow::modules {
 
-// State vector y (docs/integrators.md, "overdamped"): the positions (3 per particle), then slots of
-// 6 (sliding and bending elongations) for the pairs near bonding, plus free slots. Slots are keyed
+// State vector y (docs/integrators.md, "overdamped"): the positions (3 per particle), with `inertia`
+// the velocities and spins (3 each per particle), then slots of 6 (sliding and bending elongations) for the pairs near bonding, plus free slots. Slots are keyed
 // by the pair, so a neighbour rebuild changes no index; taking a free slot changes nothing in the
 // ODE. The solver restarts only when no slot is free (the table is then compacted), at a
 // checkpoint and at the first step.
@@ -34,6 +35,7 @@ struct Overdamped::Impl {
   double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel, slip_shear_rel, linear_tolerance;
   int max_order, krylov_dim, max_newton, setup_interval;
   long long max_steps;
+  bool inertial = false;  // `inertia`: the second-order form (velocities and spins in the state)
 
   // solver
   SUNContext ctx = nullptr;
@@ -49,6 +51,7 @@ struct Overdamped::Impl {
   spring::Settings st;
   std::size_t off = 0;
   std::size_t n = 0, cap = 0;
+  std::size_t ns = 0;  // first row of the slots: 3 n, or 9 n with inertia
   std::unordered_map<std::uint64_t, std::uint32_t> slot_of;
   std::vector<std::uint32_t> pair_slot;  // slot of each pair of the neighbour list
   std::size_t rebuilds_seen = 0;
@@ -56,6 +59,9 @@ struct Overdamped::Impl {
   double d_max = 0.0, gap_eq = 0.0;
   double spring_scale = 0.0;  // m: the elongation under the drag force scale (tolerances)
   std::vector<double> drag, rot_mobility;  // per particle: zeta, 1/zeta_r (0 without rotation)
+  std::vector<double> mass, inertia;       // per particle, with `inertia`: m, I
+  std::vector<Eigen::Vector3d> vel, spn;  // with `inertia`: the velocities and spins of the trial state
+  std::vector<double> g_pos, g_rot;        // per particle: the set-up's gamma of the position and spin rows
   std::vector<Eigen::Matrix3d> flow_gradient;
 
   // scratch (the RHS is called from CVODE with the Impl as user data)
@@ -150,7 +156,7 @@ struct Overdamped::Impl {
   /// - cap_mode reset or lose: the springs that reached d_max reset or go.
   void act_on_roots(double t) {
     check(CVodeGetRootInfo(mem, roots_found.data()), "CVodeGetRootInfo");
-    double* ys = N_VGetArrayPointer(y) + 3 * n;
+    double* ys = N_VGetArrayPointer(y) + ns;
     const std::size_t per = roots_per_slot();
     long steps_now = 0;
     CVodeGetNumSteps(mem, &steps_now);
@@ -187,7 +193,7 @@ struct Overdamped::Impl {
   Impl() = default;
   ~Impl() { free_solver(); }
 
-  std::size_t size() const { return 3 * n + 6 * cap; }
+  std::size_t size() const { return ns + 6 * cap; }
   static std::uint64_t key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
 
   void free_solver() {
@@ -241,7 +247,8 @@ struct Overdamped::Impl {
 
   /// The state vector of a new table: the positions x, and a slot for each pair of the list within
   /// the margin, with its elongations from `springs_of` (nullptr: none), and free slots for more.
-  std::vector<double> compact(const std::vector<Eigen::Vector3d>& x,
+  std::vector<double> compact(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& v,
+                              const std::vector<Eigen::Vector3d>& w,
                               const std::function<const double*(std::size_t k)>& springs_of,
                               const std::function<bool(std::size_t k)>& lost_of) {
     const auto& pairs = sys->neighbors().pairs();
@@ -252,7 +259,10 @@ struct Overdamped::Impl {
     std::vector<double> yv(size(), 0.0);
     lost.assign(cap, 0);
     for (std::size_t i = 0; i < n; ++i)
-      for (int a = 0; a < 3; ++a) yv[3 * i + a] = x[i][a];
+      for (int a = 0; a < 3; ++a) {
+        yv[3 * i + a] = x[i][a];
+        if (inertial) yv[3 * (n + i) + a] = v[i][a], yv[3 * (2 * n + i) + a] = w[i][a];
+      }
     slot_of.clear();
     slot_pair.assign(cap, kNoPair);
     last_separation.assign(cap, -kChatterSteps), held.assign(cap, 0);
@@ -260,7 +270,7 @@ struct Overdamped::Impl {
       const std::size_t k = keep[q];
       slot_of.emplace(key(pairs[k].i, pairs[k].j), static_cast<std::uint32_t>(q));
       slot_pair[q] = key(pairs[k].i, pairs[k].j);
-      if (const double* src = springs_of(k)) std::copy(src, src + 6, yv.begin() + static_cast<std::ptrdiff_t>(3 * n + 6 * q));
+      if (const double* src = springs_of(k)) std::copy(src, src + 6, yv.begin() + static_cast<std::ptrdiff_t>(ns + 6 * q));
       lost[q] = lost_of(k);
     }
     free_slots.clear();
@@ -271,14 +281,17 @@ struct Overdamped::Impl {
 
   /// Restart from the solver's own state at its current step (the table was full).
   void restart_from(const double* yv, double t0) {
-    std::vector<Eigen::Vector3d> x(n);
-    for (std::size_t i = 0; i < n; ++i) x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
+    std::vector<Eigen::Vector3d> x(n), v(n), w(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
+      if (inertial) v[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (n + i)), w[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * n + i));
+    }
     const std::vector<std::uint32_t> old = pair_slot;
-    const std::vector<double> ys(yv + 3 * n, yv + size());
+    const std::vector<double> ys(yv + ns, yv + size());
     const std::vector<char> old_lost = lost;
     const auto had = [&](std::size_t k) { return k < old.size() && old[k] != kNoSlot; };
     const std::vector<double> y0 = compact(
-        x, [&](std::size_t k) -> const double* { return had(k) ? ys.data() + 6 * std::size_t(old[k]) : nullptr; },
+        x, v, w, [&](std::size_t k) -> const double* { return had(k) ? ys.data() + 6 * std::size_t(old[k]) : nullptr; },
         [&](std::size_t k) { return had(k) && old_lost[old[k]] != 0; });
     start(y0, t0);
   }
@@ -287,7 +300,7 @@ struct Overdamped::Impl {
   void restart_from_system(double t0) {
     const auto row = [&](std::size_t k) { return sys->history().row(k) + off; };
     const std::vector<double> y0 = compact(
-        sys->state().x,
+        sys->state().x, sys->state().v, sys->state().omega,
         [&](std::size_t k) -> const double* { return row(k)[spring::kBonded] != 0.0 ? row(k) + spring::kSlide : nullptr; },
         [&](std::size_t k) { return row(k)[spring::kBonded] == spring::kSpringLost; });
     start(y0, t0);
@@ -318,7 +331,7 @@ struct Overdamped::Impl {
         row[spring::kBonded] = spring::kSpringLost;
         continue;
       }
-      const double* s = yv + 3 * n + 6 * std::size_t(pair_slot[k]);
+      const double* s = yv + ns + 6 * std::size_t(pair_slot[k]);
       const Eigen::Vector3d nn = d / r;
       Eigen::Vector3d xs(s[0], s[1], s[2]), xb(s[3], s[4], s[5]);
       xs -= nn * nn.dot(xs);
@@ -344,16 +357,33 @@ struct Overdamped::Impl {
       return 1;  // recoverable: CVODE retries with a smaller step
     }
     velocities(t);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int a = 0; a < 3; ++a) yd[3 * i + a] = motion.v[i][a];
+    if (inertial) {
+      // The explicit scheme's equations of motion (docs/integrators.md eq. 7): m dv/dt = F + zeta (u - v),
+      // that is, the velocity relaxes to the inertia-free one (the mobility's) in the Stokes time m/zeta;
+      // the spin alike with I/zeta_r.
+      for (std::size_t i = 0; i < n; ++i) {
+        vel[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (n + i));
+        spn[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * n + i));
+        Eigen::Map<Eigen::Vector3d>(yd + 3 * i) = vel[i];
+        Eigen::Map<Eigen::Vector3d>(yd + 3 * (n + i)) = (drag[i] / mass[i]) * (motion.v[i] - vel[i]);
+        Eigen::Map<Eigen::Vector3d>(yd + 3 * (2 * n + i)) =
+            rot_mobility[i] > 0.0 ? Eigen::Vector3d((motion.omega[i] - spn[i]) / (rot_mobility[i] * inertia[i]))
+                                  : Eigen::Vector3d::Zero();
+      }
+    } else {
+      for (std::size_t i = 0; i < n; ++i)
+        for (int a = 0; a < 3; ++a) yd[3 * i + a] = motion.v[i][a];
+    }
     if (!spring) {
-      std::fill(yd + 3 * n, yd + size(), 0.0);
+      std::fill(yd + ns, yd + size(), 0.0);
       return 0;
     }
+    const std::vector<Eigen::Vector3d>& v_of = inertial ? vel : motion.v;  // what the springs' rates follow
+    const std::vector<Eigen::Vector3d>& w_of = inertial ? spn : motion.omega;
     // Springs that exist nowhere (separated pairs) relax to zero at once: a spring is removed when its
     // pair separates (the explicit scheme zeroes it; a fast decay keeps the right-hand side continuous).
-    const double* ys = yv + 3 * n;
-    double* ds = yd + 3 * n;
+    const double* ys = yv + ns;
+    double* ds = yd + ns;
     for (std::size_t q = 0; q < 6 * cap; ++q) ds[q] = -ys[q] / tau_slip;
     const auto& pairs = sys->neighbors().pairs();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -364,8 +394,7 @@ struct Overdamped::Impl {
       const std::size_t o = 6 * std::size_t(pair_slot[k]);
       const Eigen::Vector3d xs(ys[o], ys[o + 1], ys[o + 2]), xb(ys[o + 3], ys[o + 4], ys[o + 5]);
       Eigen::Vector3d dxs, dxb;
-      spring::rates(trial.x[i], trial.x[j], ri, rj, motion.v[i], motion.v[j], motion.omega[i], motion.omega[j], xs,
-                    xb, st, dxs, dxb);
+      spring::rates(trial.x[i], trial.x[j], ri, rj, v_of[i], v_of[j], w_of[i], w_of[j], xs, xb, st, dxs, dxb);
       // The cap (docs/integrators.md): beyond d_max a capped spring (spring::to_capped) slips back at
       // the rate (|xi| - d_max)/tau_slip; its force is that of d_max there (unpack), as in the
       // explicit scheme. With cap_mode reset or lose, the elongation passes d_max only until the root
@@ -445,8 +474,21 @@ struct Overdamped::Impl {
     sys->position_jacobian(trial, h, clock, jac, 1e-7, false, true);
     stiff_blocks();
     *jcur = 1;
-    const std::size_t nx = 3 * n;
+    const std::size_t nx = ns;
     setup_gamma = gamma;
+    // With inertia the velocities and spins are eliminated too (docs/integrators.md, "Inertia"): the
+    // reduced matrix is the inertia-free one with gamma' = gamma c/(1 + c) in a particle's position
+    // rows, c = gamma zeta/m, and alike in its spin rows with c = gamma zeta_r/I.
+    g_pos.assign(n, gamma), g_rot.assign(n, gamma);
+    if (inertial)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double c = gamma * drag[i] / mass[i];
+        g_pos[i] = gamma * c / (1.0 + c);
+        if (rot_mobility[i] > 0.0) {
+          const double cr = gamma / (rot_mobility[i] * inertia[i]);
+          g_rot[i] = gamma * cr / (1.0 + cr);
+        }
+      }
     bonded.clear();
     if (spring) {
       // Every bonded slot: dxi'/d(v_i, v_j, w_i, w_j) (R) and d(v, w of i, j)/dxi (D), per side.
@@ -556,9 +598,9 @@ struct Overdamped::Impl {
     };
     for (std::uint32_t i = 0; i < n; ++i) {
       lu.block(i, i).diagonal().setOnes();  // without springs the spin rows stay the identity
-      add(i, 0, i, 0, flow_gradient[i], -gamma);
+      add(i, 0, i, 0, flow_gradient[i], -g_pos[i]);
     }
-    for (const auto& B : kblocks) add(B.row, 0, B.col, 0, B.m, -gamma / drag[B.row]);  // dv/dx
+    for (const auto& B : kblocks) add(B.row, 0, B.col, 0, B.m, -g_pos[B.row] / drag[B.row]);  // dv/dx
     for (const SlotJac& sj : bonded) {
       // The slot's part of the reduced matrix: -gamma (Dv; Dw) E^-1 (Rv, Rw), side by side
       // (side i's E^-1 Rv is minus side j's; within the cap E^-1 Rv has no bending rows)
@@ -568,11 +610,12 @@ struct Overdamped::Impl {
                                                : Eigen::Matrix3d(sj.Dv[a].leftCols<3>() * sj.Rv[1]);
         const Eigen::Matrix3d wv = sj.slipping ? Eigen::Matrix3d(sj.Dw[a] * sj.ERv)
                                                : Eigen::Matrix3d(sj.Dw[a].leftCols<3>() * sj.Rv[1]);
-        add(side_p[a], 0, sj.j, 0, xv, -gamma), add(side_p[a], 0, sj.i, 0, xv, gamma);
-        add(side_p[a], 1, sj.j, 0, wv, -gamma), add(side_p[a], 1, sj.i, 0, wv, gamma);
+        const double gp = g_pos[side_p[a]], gr = g_rot[side_p[a]];
+        add(side_p[a], 0, sj.j, 0, xv, -gp), add(side_p[a], 0, sj.i, 0, xv, gp);
+        add(side_p[a], 1, sj.j, 0, wv, -gr), add(side_p[a], 1, sj.i, 0, wv, gr);
         for (int b = 0; b < 2; ++b) {
-          add(side_p[a], 0, side_p[b], 1, sj.Dv[a] * sj.ERw[b], -gamma);
-          add(side_p[a], 1, side_p[b], 1, sj.Dw[a] * sj.ERw[b], -gamma);
+          add(side_p[a], 0, side_p[b], 1, sj.Dv[a] * sj.ERw[b], -gp);
+          add(side_p[a], 1, side_p[b], 1, sj.Dw[a] * sj.ERw[b], -gr);
         }
       }
     }
@@ -588,13 +631,21 @@ struct Overdamped::Impl {
   /// the springs' coupling let Newton converge to a wrong state).
   int precondition_solve(const double* r, double* z) {
     if (!lu_ok) return 1;
-    const std::size_t nx = 3 * n;
     using V3 = Eigen::Map<const Eigen::Vector3d>;
     using V6 = Eigen::Matrix<double, 6, 1>;
     // unbonded slots: their own decay; positions and spins: the LU
-    for (std::size_t q = nx; q < size(); ++q) z[q] = r[q] / free_diag;
+    for (std::size_t q = ns; q < size(); ++q) z[q] = r[q] / free_diag;
     rhs_c.resize(n);
-    for (std::size_t i = 0; i < n; ++i) rhs_c[i] << V3(r + 3 * i), Eigen::Vector3d::Zero();
+    if (inertial) {
+      // the velocity and spin rows' residuals enter as gamma' / c = gamma / (1 + c) times them
+      // (precondition_setup; without rotation the spin rows are the identity)
+      for (std::size_t i = 0; i < n; ++i)
+        rhs_c[i] << V3(r + 3 * i) + (g_pos[i] * mass[i] / (drag[i] * setup_gamma)) * V3(r + 3 * (n + i)),
+            (rot_mobility[i] > 0.0 ? g_rot[i] * rot_mobility[i] * inertia[i] / setup_gamma : setup_gamma) *
+                V3(r + 3 * (2 * n + i));
+    } else {
+      for (std::size_t i = 0; i < n; ++i) rhs_c[i] << V3(r + 3 * i), Eigen::Vector3d::Zero();
+    }
     slot_g.resize(bonded.size());
     for (std::size_t b = 0; b < bonded.size(); ++b) {
       const SlotJac& s = bonded[b];
@@ -603,12 +654,17 @@ struct Overdamped::Impl {
       slot_g[b] = s.slipping ? V6(s.Ei * t) : t;
       const std::uint32_t side_p[2] = {s.i, s.j};
       for (int a = 0; a < 2; ++a) {
-        rhs_c[side_p[a]].head<3>() += setup_gamma * (s.Dv[a] * slot_g[b]);
-        rhs_c[side_p[a]].tail<3>() += setup_gamma * (s.Dw[a] * slot_g[b]);
+        rhs_c[side_p[a]].head<3>() += g_pos[side_p[a]] * (s.Dv[a] * slot_g[b]);
+        rhs_c[side_p[a]].tail<3>() += g_rot[side_p[a]] * (s.Dw[a] * slot_g[b]);
       }
     }
     lu.solve(rhs_c);
     for (std::size_t i = 0; i < n; ++i) Eigen::Map<Eigen::Vector3d>(z + 3 * i) = rhs_c[i].head<3>();
+    if (inertial)  // the position rows give the velocities' increments, the reduced spin unknowns the spins'
+      for (std::size_t i = 0; i < n; ++i) {
+        Eigen::Map<Eigen::Vector3d>(z + 3 * (n + i)) = (rhs_c[i].head<3>() - V3(r + 3 * i)) / setup_gamma;
+        Eigen::Map<Eigen::Vector3d>(z + 3 * (2 * n + i)) = rhs_c[i].tail<3>() / setup_gamma;
+      }
     for (std::size_t b = 0; b < bonded.size(); ++b) {
       const SlotJac& s = bonded[b];
       const Eigen::Vector3d dx = rhs_c[s.j].head<3>() - rhs_c[s.i].head<3>();
@@ -642,20 +698,34 @@ struct Overdamped::Impl {
     if (spring && st.cap_is_event())
       for (std::size_t q = 0; q < cap; ++q) {
         Eigen::Vector3d u, w;
-        capped_springs(yv + 3 * n + 6 * q, u, w);
+        capped_springs(yv + ns + 6 * q, u, w);
         const double lim = d_max * d_max * (1.0 - 1e-9);
-        cap_event(q, unsigned(u.squaredNorm() >= lim) | (unsigned(w.squaredNorm() >= lim) << 1), yv + 3 * n);
+        cap_event(q, unsigned(u.squaredNorm() >= lim) | (unsigned(w.squaredNorm() >= lim) << 1), yv + ns);
       }
     // Absolute tolerances in the units that matter: the equilibrium gap for positions, d_max for
     // elongations (a tolerance relative to absolute positions would allow errors of the size of the
     // gap far from the origin).
     for (std::size_t q = 0; q < m; ++q) av[q] = q < 3 * n ? atol_gap * gap_eq : atol_load * spring_scale;
+    // With inertia, a velocity error dv moves the particle by dv m/zeta before it has relaxed, and a
+    // spin error turns its surface by dw Rp I/zeta_r: tolerances that give the positions' there.
+    if (inertial)
+      for (std::size_t i = 0; i < n; ++i)
+        for (int a = 0; a < 3; ++a) {
+          av[3 * (n + i) + a] = atol_gap * gap_eq * drag[i] / mass[i];
+          // (without rotational drag the spins do not change: the Stokes time stands in for I/zeta_r)
+          const double t_rot = rot_mobility[i] > 0.0 ? rot_mobility[i] * inertia[i] : mass[i] / drag[i];
+          av[3 * (2 * n + i) + a] = atol_gap * gap_eq / (t_rot * trial.radius[i]);
+        }
     mem = CVodeCreate(CV_BDF, ctx);
     if (!mem) throw NumericalError("integrator 'overdamped': CVodeCreate failed");
     check(CVodeInit(mem, &Impl::cv_rhs, t0, y), "CVodeInit");
     check(CVodeSVtolerances(mem, rtol, atol), "CVodeSVtolerances");
     check(CVodeSetUserData(mem, this), "CVodeSetUserData");
-    check(CVodeSetMaxOrd(mem, max_order), "CVodeSetMaxOrd");
+    // With inertia a contact is a lightly damped oscillator (stiffness k against the Stokes drag:
+    // zeta^2 << 4 m k), whose eigenvalues lie near the imaginary axis, where BDF of order 3-5 is not
+    // stable: they held the step at the ringing's time scale (235,451 steps for strain 0.2 of the
+    // reference case, against 4,030 at order 2, which is A-stable and damps it).
+    check(CVodeSetMaxOrd(mem, inertial ? std::min(max_order, 2) : max_order), "CVodeSetMaxOrd");
     check(CVodeSetMaxNumSteps(mem, max_steps), "CVodeSetMaxNumSteps");
     check(CVodeSetMaxErrTestFails(mem, 20), "CVodeSetMaxErrTestFails");
     check(CVodeSetMaxConvFails(mem, 50), "CVodeSetMaxConvFails");
@@ -706,7 +776,7 @@ struct Overdamped::Impl {
   static int cv_roots(double, N_Vector yn, double* g, void* ud) {
     const Impl& m = *static_cast<Impl*>(ud);
     const double* yv = N_VGetArrayPointer(yn);
-    const double* ys = yv + 3 * m.n;
+    const double* ys = yv + m.ns;
     const std::size_t per = m.roots_per_slot();
     for (std::size_t q = 0; q < m.cap; ++q) {
       if (per == 3) {
@@ -737,6 +807,21 @@ struct Overdamped::Impl {
     if (!flow.has_mobility())
       throw ConfigError("integrator", "integrator 'overdamped' needs a flow that gives velocities from forces (a mobility: "
                                       "free_draining, rpy); this flow has none; use semi_implicit");
+    // With inertia the velocity relaxes to the mobility's in the Stokes time m/zeta: the explicit
+    // scheme's equations for free draining. With a mobility that couples the particles (rpy) that
+    // relaxation is not the fluid's, so it is refused rather than approximated.
+    if (inertial && !dynamic_cast<const FreeDraining*>(&flow))
+      throw ConfigError("integrator", "integrator 'overdamped' with inertia: true needs flow free_draining (with rpy "
+                                      "the relaxation to the mobility's velocities is not the fluid's); set inertia: false");
+    ns = (inertial ? 9 : 3) * n;
+    mass.assign(ps.mass.begin(), ps.mass.end());
+    inertia.assign(ps.inertia.begin(), ps.inertia.end());
+    vel.assign(n, Eigen::Vector3d::Zero()), spn.assign(n, Eigen::Vector3d::Zero());
+    if (inertial)
+      for (std::size_t i = 0; i < n; ++i)
+        if (!(mass[i] > 0.0) || !(inertia[i] > 0.0))
+          throw ConfigError("integrator", "integrator 'overdamped' with inertia: true needs particles with mass "
+                                          "(particles.density_kg_m3 > 0)");
     spring = nullptr;
     std::size_t spring_width = 0;
     for (const auto* m : s.scene().interactions) {
@@ -827,6 +912,9 @@ void Overdamped::declare(ParamDecl& d) {
          "is 0.05)")
       .positive().max(1.0);
   d.integer("max_steps", 1000000, "most internal steps within one output step (run.dt_s)").min(1);
+  d.boolean("inertia", false,
+            "keep the particles' inertia: velocities and spins in the state, relaxing to the inertia-free ones in "
+            "the Stokes times m/zeta and I/zeta_r (the explicit scheme's equations; flow free_draining only)");
 }
 
 Overdamped::Overdamped(const Params& p, const Scene&) : impl_(std::make_unique<Impl>()) {
@@ -844,6 +932,7 @@ Overdamped::Overdamped(const Params& p, const Scene&) : impl_(std::make_unique<I
   m.setup_interval = static_cast<int>(p.integer("setup_interval_steps"));
   m.max_newton = static_cast<int>(p.integer("max_newton_iterations"));
   m.max_steps = p.integer("max_steps");
+  m.inertial = p.boolean("inertia");
 }
 
 Overdamped::~Overdamped() = default;
@@ -912,7 +1001,15 @@ double Overdamped::advance(System& sys) {
     throw NumericalError(fmt::format("integrator 'overdamped': two particles overlap at t = {:g} s", t_out));
   m.velocities(t_out);
   ParticleState& s = sys.state();
-  for (std::size_t i = 0; i < m.n; ++i) s.x[i] = m.trial.x[i], s.v[i] = m.motion.v[i], s.omega[i] = m.motion.omega[i];
+  for (std::size_t i = 0; i < m.n; ++i) {
+    s.x[i] = m.trial.x[i];
+    if (m.inertial) {
+      s.v[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (m.n + i));
+      s.omega[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * m.n + i));
+    } else {
+      s.v[i] = m.motion.v[i], s.omega[i] = m.motion.omega[i];
+    }
+  }
   // Committed history: bonded pairs keep their (capped) springs, separated ones none (as explicit).
   ContactHistory committed = m.h;
   if (m.spring) {
