@@ -135,11 +135,10 @@ TEST_CASE("resume: the reference case killed with SIGKILL continues to the unint
   CHECK_THAT(again.out, Contains("nothing to resume"));
 }
 
-TEST_CASE("resume: the overdamped reference killed with SIGKILL continues bit for bit (the solver restarts at checkpoints)", "[resume][overdamped]") {
-  const fs::path d = scratch("overdamped");
-  // strain 4: long enough to be killed 200 ms after its first checkpoint (strain 1.5 took 0.3 s)
-  std::vector<std::string> base{"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=4",
-                                "--set", "run.until_steady=false", "--set", "run.checkpoint_interval_strain=0.5", "-q"};
+namespace {
+/// Run `base` whole and once killed with SIGKILL 200 ms after its first checkpoint, resume the
+/// killed one and compare both bit for bit.
+void kill_resume_compare(const fs::path& d, const std::vector<std::string>& base) {
   auto args = base;
   args.insert(args.end(), {"--out", (d / "whole").string()});
   int st = 0;
@@ -154,6 +153,23 @@ TEST_CASE("resume: the overdamped reference killed with SIGKILL continues bit fo
   INFO(r.out);
   REQUIRE(r.code == 0);
   check_same_run(d / "whole", d / "killed", {});
+}
+}  // namespace
+
+TEST_CASE("resume: the overdamped reference killed with SIGKILL continues bit for bit (the solver restarts at checkpoints)", "[resume][overdamped]") {
+  // strain 4: long enough to be killed 200 ms after its first checkpoint (strain 1.5 took 0.3 s)
+  kill_resume_compare(scratch("overdamped"),
+                      {"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=4", "--set",
+                       "run.until_steady=false", "--set", "run.checkpoint_interval_strain=0.5", "-q"});
+}
+
+TEST_CASE("resume: overdamped with inertia killed with SIGKILL continues bit for bit (velocities and spins checkpointed)",
+          "[resume][overdamped]") {
+  // (Ff/p)max = 1e-9 N, about 1,400 internal steps per unit strain: strain 8 takes about 1.5 s
+  kill_resume_compare(scratch("overdamped-inertia"),
+                      {"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=8", "--set",
+                       "run.until_steady=false", "--set", "run.checkpoint_interval_strain=0.5", "--set",
+                       "study.ffp_max_N=1e-9", "--set", "integrator.inertia=true", "-q"});
 }
 
 TEST_CASE("resume: SIGTERM checkpoints and exits 130; the resumed run matches the uninterrupted one", "[resume]") {
