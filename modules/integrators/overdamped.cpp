@@ -26,8 +26,9 @@
 namespace aggflow::modules {
 
 // State vector y (docs/integrators.md, "overdamped"): the positions (3 per particle), with `inertia`
-// the velocities and spins (3 each per particle), then slots of 6 (sliding and bending elongations) for the pairs near bonding, plus free slots. Slots are keyed
-// by the pair, so a neighbour rebuild changes no index; taking a free slot changes nothing in the
+// the velocities and spins (3 each per particle), then slots of 6 (sliding and bending elongations)
+// for the pairs near bonding, plus free slots. Slots are keyed by the pair, so a neighbour rebuild
+// changes no index; taking a free slot changes nothing in the
 // ODE. The solver restarts only when no slot is free (the table is then compacted), at a
 // checkpoint and at the first step.
 struct Overdamped::Impl {
@@ -358,9 +359,10 @@ struct Overdamped::Impl {
     }
     velocities(t);
     if (inertial) {
-      // The explicit scheme's equations of motion (docs/integrators.md eq. 7): m dv/dt = F + zeta (u - v),
-      // that is, the velocity relaxes to the inertia-free one (the mobility's) in the Stokes time m/zeta;
-      // the spin alike with I/zeta_r.
+      // The explicit scheme's equations of motion (the reference study's eq. 7 as dt -> 0 with alpha = 0;
+      // docs/integrators.md, "Inertia"): m dv/dt = F + zeta (u - v), that is, the velocity relaxes to
+      // the inertia-free one (the mobility's, u + F/zeta) in the Stokes time m/zeta; the spin alike
+      // with I/zeta_r, or I dw/dt = T without rotational drag.
       for (std::size_t i = 0; i < n; ++i) {
         vel[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (n + i));
         spn[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * n + i));
@@ -368,7 +370,7 @@ struct Overdamped::Impl {
         Eigen::Map<Eigen::Vector3d>(yd + 3 * (n + i)) = (drag[i] / mass[i]) * (motion.v[i] - vel[i]);
         Eigen::Map<Eigen::Vector3d>(yd + 3 * (2 * n + i)) =
             rot_mobility[i] > 0.0 ? Eigen::Vector3d((motion.omega[i] - spn[i]) / (rot_mobility[i] * inertia[i]))
-                                  : Eigen::Vector3d::Zero();
+                                  : Eigen::Vector3d(acc.gamma_rot[i] / inertia[i]);
       }
     } else {
       for (std::size_t i = 0; i < n; ++i)
