@@ -9,7 +9,9 @@ and, per label, the count of the same outcome and of survivors within 0.005 of t
 
 Each cell is labelled with the case's (Ff/p)max, or with --label the value of another key of its
 config (for example integrator.slip_time_rel, for a sweep with that axis). A broken case shows
-its breakage strain.
+its breakage strain. With --explicit-runs DIR (a sweep of the explicit update itself, such as
+docs/study-results/sweep-explicit-horizon-explicit.yaml) the explicit column shows that sweep's
+breakage strains too, and each label counts the breakages on both sides within 5 % in strain.
 """
 import argparse, csv, json, os
 
@@ -27,6 +29,7 @@ EXPLICIT = {
 ap = argparse.ArgumentParser()
 ap.add_argument("sweep_dirs", nargs="+")
 ap.add_argument("--label", default=None, help="config key whose value labels a cell (default: study.ffp_max_N)")
+ap.add_argument("--explicit-runs", default=None, help="a sweep of the explicit update: its breakage strains")
 a = ap.parse_args()
 
 
@@ -46,6 +49,12 @@ for d in a.sweep_dirs:
         label = float(r["ffp_max_N"]) if not a.label else config_value(j["config"], a.label)
         got.setdefault(key, {}).setdefault(int(r["aggregate"]), []).append((label, res))
 name = "(Ff/p)max" if not a.label else a.label
+explicit_strain = {}  # (fn, ft, aggregate) -> breakage strain of the explicit run
+if a.explicit_runs:
+    for r in csv.DictReader(open(os.path.join(a.explicit_runs, "results.csv"))):
+        if r["outcome"] == "broke":
+            j = json.load(open(os.path.join(a.explicit_runs, "cases", r["case"], "summary.json")))
+            explicit_strain[(float(r["fn_ratio"]), float(r["ft_ratio"]), int(r["aggregate"]))] = j["strain"]
 
 
 def show(label):
@@ -55,13 +64,14 @@ def show(label):
 
 print(f"| F*n | F*t | aggregate | explicit (5 rev.) | overdamped: {name}, ⟨Df⟩ last rev. (revolutions) or B (strain) |")
 print("|---|---|---|---|---|")
-agree, total, within, survivors = {}, {}, {}, {}
+agree, total, within, survivors, both_broke, strain_within = {}, {}, {}, {}, {}, {}
 for key, ex in EXPLICIT.items():
     exs = ex.split()
     for ag in range(1, 11):
         if ag not in got.get(key, {}):
             continue
         e = exs[ag - 1]
+        es = explicit_strain.get((key[0], key[1], ag))
         cells = []
         for label, o in got[key][ag]:
             same = (o[0] == "B") == (e == "B")
@@ -70,13 +80,19 @@ for key, ex in EXPLICIT.items():
             if o[0] != "B" and e != "B":
                 survivors[label] = survivors.get(label, 0) + 1
                 within[label] = within.get(label, 0) + (abs(o[0] - float(e)) <= 0.005)
+            if o[0] == "B" and es is not None:
+                both_broke[label] = both_broke.get(label, 0) + 1
+                strain_within[label] = strain_within.get(label, 0) + (abs(o[1] - es) <= 0.05 * es)
             c = f"B ({o[1]:.1f})" if o[0] == "B" else f"{o[0]:.3f} ({o[1]}{'' if o[2] else ', cap'})"
             cells.append(f"{show(label)}: {c}{'' if same else ' **differs**'}")
-        print(f"| {key[0]:g} | {key[1]:g} | {ag} | {e} | {'; '.join(cells)} |")
+        shown = f"B ({es:.1f})" if e == "B" and es is not None else e
+        print(f"| {key[0]:g} | {key[1]:g} | {ag} | {shown} | {'; '.join(cells)} |")
 print()
 for label in total:
     print(f"{name} {show(label)}: the same outcome in {agree[label]} of {total[label]} cases; "
-          f"{within.get(label, 0)} of {survivors.get(label, 0)} survivors on both sides within 0.005.")
+          f"{within.get(label, 0)} of {survivors.get(label, 0)} survivors on both sides within 0.005"
+          + (f"; {strain_within.get(label, 0)} of {both_broke.get(label, 0)} breakages on both sides within 5 % in strain."
+             if a.explicit_runs else "."))
 low = [o for k, v in got.items() if k[0] < 1 for lst in v.values() for _, o in lst]
 if low:
     print(f"F*n < 1: {len(low)} cases, survivors: {sum(1 for o in low if o[0] != 'B')}")
