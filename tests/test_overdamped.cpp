@@ -230,9 +230,11 @@ TEST_CASE("overdamped: the cap's relaxation time is bounded by the shear where t
   CHECK(tau_at(0.01, "od-tau-001-loose", {"integrator.slip_shear_rel=1"}) == Approx(0.01 * zeta / 2.5e-5).epsilon(1e-9));
 }
 
-TEST_CASE("overdamped: with the shear's bound on the cap, aggregate 1 at (1, 0.01) breaks where the explicit update does",
+TEST_CASE("overdamped: with the shear's bound on the cap, aggregate 1 at (1, 0.01) breaks where the explicit "
+          "update at 1e-10 N does",
           "[overdamped]") {
-  // The explicit update at (Ff/p)max = 1e-10 N (ten times less inertia than at 1e-9 N) breaks it at
+  // The inertia-free limit of a case at 1e-9 N: the explicit update at (Ff/p)max = 1e-10 N (ten
+  // times less inertia; at 1e-9 N inertia breaks it at strain 3.0) breaks it at
   // strain 48.29 (docs/study-results.md, "The disagreements, one by one"); with the drag's bound
   // alone the cap's excess delayed the springs' unloading and the trajectory parted from it before
   // strain 20. The breakage is converged in the cap's sharpness: slip_time_rel 1.5e-3 to 1e-4 all
