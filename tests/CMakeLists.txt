@@ -24,8 +24,22 @@ target_compile_definitions(aggflow_tests PRIVATE
   AGGFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}"
   AGGFLOW_CLI="$<TARGET_FILE:aggflow_cli>")
 add_dependencies(aggflow_tests aggflow_cli)
+# CTest's discovery splits a test name at ';' (a CMake list) into names that match no test and
+# pass without running anything: refuse such names here (nine tests ran nothing that way).
+file(GLOB _aggflow_test_sources "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(_f IN LISTS _aggflow_test_sources)
+  file(STRINGS "${_f}" _semicolon_names REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(_semicolon_names)
+    message(FATAL_ERROR "${_f}: a TEST_CASE name holds ';', which CTest's discovery splits into names "
+                        "that run nothing; write ',' instead")
+  endif()
+endforeach()
 # Tests tagged [.long] are hidden from the default run (ctest -L long runs them, see docs/testing.md).
 catch_discover_tests(aggflow_tests TEST_PREFIX "unit:" PROPERTIES LABELS unit)
+# SIGTERM to mpirun with two ranks (tests/test_lbm_mpi.cpp, hidden from the discovery above): alone,
+# since mpirun kills ranks that are slow to end after the signal, as they were beside other tests.
+add_test(NAME "unit:lbm_ibm under mpirun: a run stopped on 2 ranks resumes (alone)" COMMAND aggflow_tests "[mpi-serial]")
+set_tests_properties("unit:lbm_ibm under mpirun: a run stopped on 2 ranks resumes (alone)" PROPERTIES LABELS unit RUN_SERIAL TRUE)
 # The long kill campaign (tests/test_kill_trials.cpp, hidden from the discovery above): 100 trials.
 add_test(NAME kill:trials_long COMMAND aggflow_tests "[kill-long]")
 set_tests_properties(kill:trials_long PROPERTIES LABELS long TIMEOUT 3600)

@@ -118,7 +118,7 @@ StringType string_type(const h5::File& f, const std::string& path, const std::st
 }
 }  // namespace
 
-TEST_CASE("h5md: string types as H5MD 1.1 and its units module prescribe them; lengths in nm", "[h5md]") {
+TEST_CASE("h5md: string types as H5MD 1.1 and its units module prescribe them, lengths in nm", "[h5md]") {
   const auto dir = aggtest::temp_dir("h5md-strings");
   auto w = write_three_frames(dir);
   h5::File f(w.file, h5::File::Mode::ReadOnly);

@@ -160,7 +160,7 @@ TEST_CASE("ibm: particle Reynolds number above the bound is refused naming it", 
   }
 }
 
-TEST_CASE("ibm: the default retraction follows tau; the drag stays within 2 % away from tau = 1", "[ibm]") {
+TEST_CASE("ibm: the default retraction follows tau, the drag stays within 2 % away from tau = 1", "[ibm]") {
   // The interface's offset was measured at tau = 0.65, 0.8, 1, 1.5 (docs/ibm.md); tau = 0.7 and
   // 1.3 lie between the table's points, R = 3 dx is not the resolution used for the table.
   CHECK(hydrodynamic_offset_dx(1.0) == Approx(0.36));

@@ -152,7 +152,10 @@ TEST_CASE("lbm_ibm under mpirun: the reduced aggregate run on 2 and 4 ranks is o
   CHECK_THAT(bad.out, Contains("flow.slab_rows sums to 70; the lattice has ny = 72 rows"));
 }
 
-TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one rank's outputs; other rank counts are refused", "[ibm][mpi][resume]") {
+// Hidden from the discovery and run alone (tests/CMakeLists.txt, RUN_SERIAL): mpirun kills ranks
+// that are slow to end after its SIGTERM, and beside other tests on two cores they were.
+TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one rank's outputs, other rank counts are refused",
+          "[ibm][mpi][resume][.mpi-serial]") {
   if (!mpirun_usable()) return;
   const fs::path d = aggflow::test::unique_temp_dir("lbm-ibm-mpi-resume");
   const std::string args = kSource + "/configs/lbm-ibm-aggregate-reduced.yaml --set run.duration_strain=0.006 "

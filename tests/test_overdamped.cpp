@@ -122,7 +122,7 @@ TEST_CASE("overdamped with inertia: a sphere at rest relaxes to the flow in the 
   CHECK(s.x[0].z() == Approx(z).epsilon(1e-12));
 }
 
-TEST_CASE("overdamped with inertia: light particles give the inertia-free limit; with rpy it is refused",
+TEST_CASE("overdamped with inertia: light particles give the inertia-free limit, with rpy it is refused",
           "[overdamped]") {
   // (Ff/p)max = 1e-9 N, where the Stokes number is 6e-4: at a thousandth of the density the
   // inertial form must give the inertia-free Df

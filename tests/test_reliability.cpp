@@ -211,7 +211,7 @@ TEST_CASE("two runs on one output directory: the second is refused, a killed fir
   CHECK(nlohmann::json::parse(slurp(out / "summary.json"))["status"] == "completed");
 }
 
-TEST_CASE("two sweeps on one output directory: the second is refused; after a kill the rerun resumes",
+TEST_CASE("two sweeps on one output directory: the second is refused, after a kill the rerun resumes",
           "[reliability][lock][cli][sweep]") {
   const fs::path d = fresh_dir("two-sweeps");
   write_file(d / "base.yaml", "run: {duration_s: 2.0e-5, dt_s: 1.0e-9}\noutputs: []\n");
@@ -233,7 +233,7 @@ TEST_CASE("two sweeps on one output directory: the second is refused; after a ki
   CHECK_THAT(again.out, Contains("3 cases finished"));
 }
 
-TEST_CASE("a full disk stops a run with exit 4 naming the file; what was written stays readable; once space "
+TEST_CASE("a full disk stops a run with exit 4 naming the file, what was written stays readable, once space "
           "is back, aggflow resume completes it as uninterrupted", "[reliability][disk][cli]") {
   const fs::path d = fresh_dir("full-disk");
   const fs::path cfg = write_file(d / "heavy.yaml", kHeavyRun);

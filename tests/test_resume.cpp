@@ -166,13 +166,16 @@ TEST_CASE("resume: the overdamped reference killed with SIGKILL continues bit fo
 TEST_CASE("resume: overdamped with inertia killed with SIGKILL continues bit for bit (velocities and spins checkpointed)",
           "[resume][overdamped]") {
   // (Ff/p)max = 1e-9 N, about 1,400 internal steps per unit strain: strain 8 takes about 1.5 s
+  // (the sanitizer build, about 200 times slower here, runs strain 1.5 with checkpoints every 0.25)
+  const std::string strain = aggflow::test::kSanitized ? "1.5" : "8";
+  const std::string every = aggflow::test::kSanitized ? "0.25" : "0.5";
   kill_resume_compare(scratch("overdamped-inertia"),
-                      {"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=8", "--set",
-                       "run.until_steady=false", "--set", "run.checkpoint_interval_strain=0.5", "--set",
+                      {"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=" + strain,
+                       "--set", "run.until_steady=false", "--set", "run.checkpoint_interval_strain=" + every, "--set",
                        "study.ffp_max_N=1e-9", "--set", "integrator.inertia=true", "-q"});
 }
 
-TEST_CASE("resume: SIGTERM checkpoints and exits 130; the resumed run matches the uninterrupted one", "[resume]") {
+TEST_CASE("resume: SIGTERM checkpoints and exits 130, the resumed run matches the uninterrupted one", "[resume]") {
   const fs::path d = scratch("sigterm");
   const std::string common = kSource + "/configs/reference.yaml --set run.duration_strain=0.2 "
                                        "--set run.checkpoint_interval_strain=0 -q";
@@ -216,7 +219,7 @@ TEST_CASE("resume: the reduced LBM+IBM case killed with SIGKILL continues bit fo
   CHECK(summary(d / "whole")["lbm"]["lattice_steps"] == summary(d / "killed")["lbm"]["lattice_steps"]);
 }
 
-TEST_CASE("resume: a killed sweep continues its unfinished case from the checkpoint; results.csv is unchanged", "[resume][sweep]") {
+TEST_CASE("resume: a killed sweep continues its unfinished case from the checkpoint, results.csv is unchanged", "[resume][sweep]") {
   const fs::path d = scratch("sweep");
   std::ofstream(d / "sweep.yaml") << "base: " << kSource << "/configs/reference.yaml\n"
                                   << "set: {run.duration_strain: 0.3, run.checkpoint_interval_strain: 0.05, "

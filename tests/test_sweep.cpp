@@ -94,7 +94,7 @@ TEST_CASE("sweep: the grid is the product of the axes, zip groups vary together"
   CHECK_THAT(rb.out, Contains("sweep.yaml:2:25: axis 'study.aggregate' needs a non-empty list of values"));
 }
 
-TEST_CASE("sweep: results.csv has exactly the contract's columns; a failing case does not stop the others", "[sweep]") {
+TEST_CASE("sweep: results.csv has exactly the contract's columns, a failing case does not stop the others", "[sweep]") {
   const fs::path d = sweep_file("fail", kTiny +
                                             "cases:\n  - {id: ok1, set: {study.aggregate: 1}}\n"
                                             "  - {id: blowup, set: {run.dt_s: 1.0e-6, run.accept_unstable_dt: true}}\n"
