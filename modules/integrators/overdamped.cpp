@@ -60,7 +60,6 @@ struct Overdamped::Impl {
   double d_max = 0.0, gap_eq = 0.0;
   double spring_scale = 0.0;  // m: the elongation under the drag force scale (tolerances)
   std::vector<double> drag, rot_mobility;  // per particle: zeta, 1/zeta_r (0 without rotation)
-  std::vector<double> mass, inertia;       // per particle, with `inertia`: m, I
   std::vector<Eigen::Vector3d> vel, spn;  // with `inertia`: the velocities and spins of the trial state
   std::vector<double> g_pos, g_rot;        // per particle: the set-up's gamma of the position and spin rows
   std::vector<Eigen::Matrix3d> flow_gradient;
@@ -195,6 +194,9 @@ struct Overdamped::Impl {
   ~Impl() { free_solver(); }
 
   std::size_t size() const { return ns + 6 * cap; }
+  /// With `inertia`: particle i's velocity and spin in a state vector.
+  Eigen::Vector3d velocity_in(const double* yv, std::size_t i) const { return Eigen::Vector3d(yv + 3 * (n + i)); }
+  Eigen::Vector3d spin_in(const double* yv, std::size_t i) const { return Eigen::Vector3d(yv + 3 * (2 * n + i)); }
   static std::uint64_t key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
 
   void free_solver() {
@@ -285,7 +287,7 @@ struct Overdamped::Impl {
     std::vector<Eigen::Vector3d> x(n), v(n), w(n);
     for (std::size_t i = 0; i < n; ++i) {
       x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
-      if (inertial) v[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (n + i)), w[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * n + i));
+      if (inertial) v[i] = velocity_in(yv, i), w[i] = spin_in(yv, i);
     }
     const std::vector<std::uint32_t> old = pair_slot;
     const std::vector<double> ys(yv + ns, yv + size());
@@ -364,13 +366,12 @@ struct Overdamped::Impl {
       // the inertia-free one (the mobility's, u + F/zeta) in the Stokes time m/zeta; the spin alike
       // with I/zeta_r, or I dw/dt = T without rotational drag.
       for (std::size_t i = 0; i < n; ++i) {
-        vel[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (n + i));
-        spn[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * n + i));
+        vel[i] = velocity_in(yv, i), spn[i] = spin_in(yv, i);
         Eigen::Map<Eigen::Vector3d>(yd + 3 * i) = vel[i];
-        Eigen::Map<Eigen::Vector3d>(yd + 3 * (n + i)) = (drag[i] / mass[i]) * (motion.v[i] - vel[i]);
+        Eigen::Map<Eigen::Vector3d>(yd + 3 * (n + i)) = (drag[i] / trial.mass[i]) * (motion.v[i] - vel[i]);
         Eigen::Map<Eigen::Vector3d>(yd + 3 * (2 * n + i)) =
-            rot_mobility[i] > 0.0 ? Eigen::Vector3d((motion.omega[i] - spn[i]) / (rot_mobility[i] * inertia[i]))
-                                  : Eigen::Vector3d(acc.gamma_rot[i] / inertia[i]);
+            rot_mobility[i] > 0.0 ? Eigen::Vector3d((motion.omega[i] - spn[i]) / (rot_mobility[i] * trial.inertia[i]))
+                                  : Eigen::Vector3d(acc.gamma_rot[i] / trial.inertia[i]);
       }
     } else {
       for (std::size_t i = 0; i < n; ++i)
@@ -484,10 +485,10 @@ struct Overdamped::Impl {
     g_pos.assign(n, gamma), g_rot.assign(n, gamma);
     if (inertial)
       for (std::size_t i = 0; i < n; ++i) {
-        const double c = gamma * drag[i] / mass[i];
+        const double c = gamma * drag[i] / trial.mass[i];
         g_pos[i] = gamma * c / (1.0 + c);
         if (rot_mobility[i] > 0.0) {
-          const double cr = gamma / (rot_mobility[i] * inertia[i]);
+          const double cr = gamma / (rot_mobility[i] * trial.inertia[i]);
           g_rot[i] = gamma * cr / (1.0 + cr);
         }
       }
@@ -642,8 +643,8 @@ struct Overdamped::Impl {
       // the velocity and spin rows' residuals enter as gamma' / c = gamma / (1 + c) times them
       // (precondition_setup; without rotation the spin rows are the identity)
       for (std::size_t i = 0; i < n; ++i)
-        rhs_c[i] << V3(r + 3 * i) + (g_pos[i] * mass[i] / (drag[i] * setup_gamma)) * V3(r + 3 * (n + i)),
-            (rot_mobility[i] > 0.0 ? g_rot[i] * rot_mobility[i] * inertia[i] / setup_gamma : setup_gamma) *
+        rhs_c[i] << V3(r + 3 * i) + (g_pos[i] * trial.mass[i] / (drag[i] * setup_gamma)) * V3(r + 3 * (n + i)),
+            (rot_mobility[i] > 0.0 ? g_rot[i] * rot_mobility[i] * trial.inertia[i] / setup_gamma : setup_gamma) *
                 V3(r + 3 * (2 * n + i));
     } else {
       for (std::size_t i = 0; i < n; ++i) rhs_c[i] << V3(r + 3 * i), Eigen::Vector3d::Zero();
@@ -713,9 +714,9 @@ struct Overdamped::Impl {
     if (inertial)
       for (std::size_t i = 0; i < n; ++i)
         for (int a = 0; a < 3; ++a) {
-          av[3 * (n + i) + a] = atol_gap * gap_eq * drag[i] / mass[i];
+          av[3 * (n + i) + a] = atol_gap * gap_eq * drag[i] / trial.mass[i];
           // (without rotational drag the spins do not change: the Stokes time stands in for I/zeta_r)
-          const double t_rot = rot_mobility[i] > 0.0 ? rot_mobility[i] * inertia[i] : mass[i] / drag[i];
+          const double t_rot = rot_mobility[i] > 0.0 ? rot_mobility[i] * trial.inertia[i] : trial.mass[i] / drag[i];
           av[3 * (2 * n + i) + a] = atol_gap * gap_eq / (t_rot * trial.radius[i]);
         }
     mem = CVodeCreate(CV_BDF, ctx);
@@ -816,12 +817,10 @@ struct Overdamped::Impl {
       throw ConfigError("integrator", "integrator 'overdamped' with inertia: true needs flow free_draining (with rpy "
                                       "the relaxation to the mobility's velocities is not the fluid's); set inertia: false");
     ns = (inertial ? 9 : 3) * n;
-    mass.assign(ps.mass.begin(), ps.mass.end());
-    inertia.assign(ps.inertia.begin(), ps.inertia.end());
     vel.assign(n, Eigen::Vector3d::Zero()), spn.assign(n, Eigen::Vector3d::Zero());
     if (inertial)
       for (std::size_t i = 0; i < n; ++i)
-        if (!(mass[i] > 0.0) || !(inertia[i] > 0.0))
+        if (!(trial.mass[i] > 0.0) || !(trial.inertia[i] > 0.0))
           throw ConfigError("integrator", "integrator 'overdamped' with inertia: true needs particles with mass "
                                           "(particles.density_kg_m3 > 0)");
     spring = nullptr;
@@ -1006,8 +1005,7 @@ double Overdamped::advance(System& sys) {
   for (std::size_t i = 0; i < m.n; ++i) {
     s.x[i] = m.trial.x[i];
     if (m.inertial) {
-      s.v[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (m.n + i));
-      s.omega[i] = Eigen::Map<const Eigen::Vector3d>(yv + 3 * (2 * m.n + i));
+      s.v[i] = m.velocity_in(yv, i), s.omega[i] = m.spin_in(yv, i);
     } else {
       s.v[i] = m.motion.v[i], s.omega[i] = m.motion.omega[i];
     }
