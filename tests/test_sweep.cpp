@@ -94,6 +94,52 @@ TEST_CASE("sweep: the grid is the product of the axes, zip groups vary together"
   CHECK_THAT(rb.out, Contains("sweep.yaml:2:25: axis 'study.aggregate' needs a non-empty list of values"));
 }
 
+TEST_CASE("sweep: merge_equal_ratios runs a case once per force ratios and reports it under each (Ff/p)max",
+          "[sweep]") {
+  // (F*n, F*t) = (0.01, 0.01) at (Ff/p)max = 1e-9 N and 1e-10 N is one inertia-free case: it breaks
+  // at the same strain, at ten times the time at the tenfold slower shear. (1, 1) runs on its own.
+  const std::string od = std::string(AGGFLOW_SOURCE_DIR) + "/configs/reference-overdamped.yaml";
+  const fs::path d = fs::path(AGGFLOW_BINARY_DIR) / "test-out" / "sweep" / "merge";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ofstream(d / "sweep.yaml") << "base: " << od << "\nmerge_equal_ratios: true\n"
+                                  << "set:\n  run.duration_strain: 3\n  run.until_steady: false\n  outputs: []\n"
+                                     "  observables[0].stop_on_breakage: true\n"
+                                     "zip:\n  - study.ffp_max_N: [1.0e-9, 1.0e-10, 1.0e-10]\n"
+                                     "    study.fn_max_N: [1.0e-11, 1.0e-12, 1.0e-10]\n"
+                                     "    study.ft_max_N: [1.0e-11, 1.0e-12, 1.0e-10]\n";
+  auto r = cli("sweep " + (d / "sweep.yaml").string() + " --out " + (d / "out").string() + " --jobs 2 --no-report");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Contains("3 cases (1 reported from a case of equal force ratios)"));
+  CHECK_THAT(r.out, Contains("2 to run"));
+  auto res = lines(slurp(d / "out" / "results.csv"));
+  REQUIRE(res.size() == 4);
+  CHECK(res[0] == kHeader + ",ran_as");
+  const auto a = fields(res[1]), b = fields(res[2]), c = fields(res[3]);
+  REQUIRE((a.size() == 10 && b.size() == 10 && c.size() == 10));
+  CHECK(a[9].empty());
+  CHECK(b[9] == a[0]);  // reported from the first
+  CHECK(c[9].empty());
+  CHECK(b[2] == "1e-10");  // its own (Ff/p)max, the ratios and outcome of the run
+  CHECK(a[5] == "broke");
+  CHECK(b[5] == "broke");
+  CHECK(b[3] == a[3]);
+  CHECK(std::stod(b[8]) == std::stod(a[8]));
+  CHECK(std::stod(b[7]) == Approx(10.0 * std::stod(a[7])).epsilon(1e-12));
+  CHECK(!fs::exists(d / "out" / "cases" / b[0]));  // never run
+  CHECK(fs::exists(d / "out" / "cases" / c[0] / "summary.json"));
+  auto j = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
+  CHECK(j["cases"][1]["ran_as"] == a[0]);
+
+  // With inertia the shear rate matters: refused where the key stands.
+  std::ofstream(d / "explicit.yaml") << "base: " << kReference << "\nmerge_equal_ratios: true\n"
+                                     << "axes: {study.ffp_max_N: [1.0e-9, 1.0e-10]}\n";
+  auto bad = cli("sweep " + (d / "explicit.yaml").string() + " --dry-run");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.out, Contains("explicit.yaml:2:21: merge_equal_ratios needs the inertia-free integrator"));
+}
+
 TEST_CASE("sweep: results.csv has exactly the contract's columns, a failing case does not stop the others", "[sweep]") {
   const fs::path d = sweep_file("fail", kTiny +
                                             "cases:\n  - {id: ok1, set: {study.aggregate: 1}}\n"

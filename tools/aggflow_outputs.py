@@ -198,6 +198,12 @@ def case_summary(study_dir, case_id):
     return load_summary(os.path.join(study_dir, "cases", case_id))
 
 
+def case_run_id(row):
+    """The case whose files hold a results.csv row's run: its `ran_as` (a merge_equal_ratios sweep's
+    case reported from one of equal force ratios), else the row's own case."""
+    return row.get("ran_as") or row["case"]
+
+
 class Fields:
     """One frame of a lattice field file (fluid.h5, fluid-perturbation.h5; docs/lbm.md, "Output"):
     the file's attributes, the frame's time and its datasets as numpy arrays indexed [z, y, x]."""
@@ -236,7 +242,10 @@ class Study:
         else:
             raise FileNotFoundError(f"{study_dir}: neither sweep.json nor compare.json (not an aggflow sweep/compare output)")
         ids = [c["id"] for c in self.meta.get("cases", [])] or [v["variant"] for v in self.meta.get("variants", [])]
-        self.cases = {i: Run(os.path.join(study_dir, "cases", i)) for i in ids}
+        # a case of a merge_equal_ratios sweep that ran as another reads that one's files
+        ran_as = {c["id"]: c["ran_as"] for c in self.meta.get("cases", []) if c.get("ran_as")}
+        self.ran_as = ran_as
+        self.cases = {i: Run(os.path.join(study_dir, "cases", ran_as.get(i, i))) for i in ids}
         self._results = None
 
     @property

@@ -191,8 +191,9 @@ def collect(study_dir, sweep_dirs):
         w.writerow(["case", "df_per_revolution", "steady"])
         for r in ao.result_rows(joined):
             s = study.cases[r["case"]].summary if r["case"] in study.cases else ao.load_summary(
-                os.path.join(joined, "cases", r["case"]))
-            walls.append(s.get("wall_time_s", 0.0))
+                os.path.join(joined, "cases", ao.case_run_id(r)))
+            if not r.get("ran_as"):  # a case reported from another of equal force ratios cost nothing
+                walls.append(s.get("wall_time_s", 0.0))
             steps = s.get("overdamped", {}).get("internal_steps", s.get("steps", 0))
             by_row.setdefault(ratio_key(r), []).append((s.get("wall_time_s", 0.0), steps, s.get("strain", 0.0)))
             if r["outcome"] != "broke" and s.get("df_mean_per_revolution"):

@@ -62,10 +62,11 @@ def main():
     study_axes = {"study.aggregate", "study.ffp_max_N", "study.fn_ratio", "study.ft_ratio", "study.fn_max_N", "study.ft_max_N"}
     cases = []
     for r in rows:
-        s = ao.load_summary(os.path.join(d, "cases", r["case"]))
+        s = ao.load_summary(os.path.join(d, "cases", ao.case_run_id(r)))
         other = {k: v for k, v in cases_meta.get(r["case"], {}).get("axes", {}).items() if k not in study_axes}
         c = dict(
             id=r["case"],
+            run_id=ao.case_run_id(r),
             agg=r["aggregate"],
             ffp=num(r["ffp_max_N"]),
             fn=num(r["fn_ratio"]),
@@ -180,7 +181,7 @@ def main():
                 ax.set_axis_off()
                 continue
             try:
-                ts = ao.load_timeseries(os.path.join(d, "cases", c["id"]))
+                ts = ao.load_timeseries(os.path.join(d, "cases", c["run_id"]))
                 ax.plot(ts["strain"], ts["df"], lw=0.8, color="tab:red" if c["broke"] else "tab:blue")
             except (OSError, KeyError):
                 pass

@@ -30,6 +30,10 @@ struct Case {
   std::vector<std::string> sets;  ///< `key.path=value` overrides, in order (common ones first)
   std::vector<SourceMark> marks;  ///< where each of `sets` was written (same order)
   nlohmann::json axes = nlohmann::json::object();  ///< axis key -> value (as given), for reports
+  /// With `merge_equal_ratios`: the index of the case that runs for this one (it differs from this
+  /// one only in (Ff/p)max, so that the inertia-free run is the same in strain); -1: runs itself.
+  int ran_as = -1;
+  double ffp_max_N = 0.0;  ///< this case's (Ff/p)max where merge_equal_ratios needs it, N
   void add(const Override& o) {
     sets.push_back(o.set);
     marks.push_back(o.mark);

@@ -22,6 +22,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -86,6 +87,48 @@ std::optional<double> lookup_real(const std::string& key, const std::vector<std:
   return number(n.Scalar());
 }
 
+// The text of `key` for a case, as lookup_real (the empty string when neither gives it).
+std::string lookup_text(const std::string& key, const std::vector<std::string>& sets, const YAML::Node& base) {
+  for (auto it = sets.rbegin(); it != sets.rend(); ++it)
+    if (it->rfind(key + "=", 0) == 0) return it->substr(key.size() + 1);
+  YAML::Node n = YAML::Clone(base);
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    if (!n.IsMap() || !n[part]) return "";
+    n = n[part];
+  }
+  return n.IsScalar() ? n.Scalar() : "";
+}
+
+// `merge_equal_ratios: true`: the inertia-free limit (overdamped without inertia) depends on the
+// force ratios, not on the shear rate ((Ff/p)max): in strain the equations are the same
+// (docs/studies.md, "Cases that share their force ratios"). Cases whose overrides differ only in
+// study.ffp_max_N run once, the first in grid order; the others are reported from it.
+void merge_equal_ratios(const fs::path& file, const YAML::Node& key, std::vector<Case>& cases, const YAML::Node& base) {
+  std::map<std::vector<std::string>, int> first;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    Case& c = cases[i];
+    const std::string integ = lookup_text("integrator.type", c.sets, base);
+    const std::string inertia = lookup_text("integrator.inertia", c.sets, base);
+    if (integ != "overdamped" || (inertia != "" && inertia != "false"))
+      throw ConfigError(batch::where(file, key),
+                        "merge_equal_ratios needs the inertia-free integrator (integrator.type: overdamped without "
+                        "inertia), where a case depends on its force ratios only; case '" + c.id + "' has integrator '" +
+                            integ + "'" + (inertia == "true" ? " with inertia" : "") + "; remove merge_equal_ratios");
+    const auto ffp = lookup_real("study.ffp_max_N", c.sets, base);
+    if (!ffp || *ffp <= 0)
+      throw ConfigError(batch::where(file, key), "merge_equal_ratios needs study.ffp_max_N (axis, set: or base config); case '" +
+                                              c.id + "' has none");
+    c.ffp_max_N = *ffp;
+    std::vector<std::string> k;
+    for (const auto& set : c.sets)
+      if (set.rfind("study.ffp_max_N=", 0) != 0) k.push_back(set);
+    std::sort(k.begin(), k.end());
+    if (auto [it, fresh] = first.emplace(k, static_cast<int>(i)); !fresh) c.ran_as = it->second;
+  }
+}
+
 }  // namespace
 
 namespace batch {
@@ -93,7 +136,7 @@ namespace batch {
 StudyFile load_sweep(const fs::path& file) {
   StudyFile sw;
   std::vector<Override> common;
-  const YAML::Node root = open_study_file(file, "sweep", {"description", "base", "set", "axes", "zip", "cases", "jobs"},
+  const YAML::Node root = open_study_file(file, "sweep", {"description", "base", "set", "axes", "zip", "cases", "jobs", "merge_equal_ratios"},
                                           "a mapping with `base:` and `axes:`", sw, common);
   const YAML::Node base = load_yaml_file(sw.base.string());
 
@@ -193,6 +236,12 @@ StudyFile load_sweep(const fs::path& file) {
   std::map<std::string, int> seen;
   for (auto& c : sw.cases)
     if (int n = seen[c.id]++; n > 0) c.id += "_" + std::to_string(n + 1);
+  if (const YAML::Node m = root["merge_equal_ratios"]) {
+    bool on = false;
+    if (!m.IsScalar() || !YAML::convert<bool>::decode(m, on))
+      throw ConfigError(where(file, m), "`merge_equal_ratios:` is true or false, got '" + yaml_text(m) + "'");
+    if (on) merge_equal_ratios(file, m, sw.cases, base);
+  }
   return sw;
 }
 
@@ -200,26 +249,47 @@ StudyFile load_sweep(const fs::path& file) {
 
 namespace {
 
-const char* kResultsHeader = "case,aggregate,ffp_max_N,fn_ratio,ft_ratio,outcome,mean_df,breakage_time_s,df_before_breakage\n";
+// The contract's columns; a merge_equal_ratios sweep adds `ran_as`, the case each row was run as.
+const char* kResultsHeader = "case,aggregate,ffp_max_N,fn_ratio,ft_ratio,outcome,mean_df,breakage_time_s,df_before_breakage";
 
 std::string study_field(const json& v) { return v.is_number_float() ? fmt6(v.get<double>()) : batch::csv_number(v); }
 
 void write_tables(const fs::path& out, const std::vector<Case>& cases, const std::vector<Record>& recs) {
-  std::string res = kResultsHeader, fail = "case,status,exit_code,reason\n";
+  const bool merged = std::any_of(cases.begin(), cases.end(), [](const Case& c) { return c.ran_as >= 0; });
+  std::string res = std::string(kResultsHeader) + (merged ? ",ran_as\n" : "\n"), fail = "case,status,exit_code,reason\n";
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const json& d = recs[i].data;
-    if (recs[i].state == "done") {
-      res += batch::csv_field(cases[i].id) + "," + study_field(d["aggregate"]) + "," + study_field(d["ffp_max_N"]) + "," +
+    const int from = cases[i].ran_as;
+    const Record& rec = from < 0 ? recs[i] : recs[static_cast<std::size_t>(from)];
+    const json& d = rec.data;
+    if (rec.state == "done") {
+      // A case run as another: its own (Ff/p)max, and the breakage time at its own shear rate
+      // (proportional to (Ff/p)max: the same strain).
+      json ffp = d["ffp_max_N"], t_break = d["breakage_time_s"];
+      std::string ran_as;
+      if (from >= 0) {
+        const double scale = cases[static_cast<std::size_t>(from)].ffp_max_N / cases[i].ffp_max_N;
+        ffp = cases[i].ffp_max_N;
+        if (t_break.is_number()) t_break = t_break.get<double>() * scale;
+        ran_as = cases[static_cast<std::size_t>(from)].id;
+      }
+      res += batch::csv_field(cases[i].id) + "," + study_field(d["aggregate"]) + "," + study_field(ffp) + "," +
              study_field(d["fn_ratio"]) + "," + study_field(d["ft_ratio"]) + "," +
              (d.value("broke", false) ? "broke" : "survived") + "," + batch::csv_number(d["df_mean_last_rotation"]) + "," +
-             batch::csv_number(d["breakage_time_s"]) + "," + batch::csv_number(d["df_before_breakage"]) + "\n";
-    } else if (recs[i].state == "failed") {
+             batch::csv_number(t_break) + "," + batch::csv_number(d["df_before_breakage"]) +
+             (merged ? "," + batch::csv_field(ran_as) : std::string()) + "\n";
+    } else if (rec.state == "failed") {
       fail += batch::csv_field(cases[i].id) + "," + batch::csv_field(d.value("status", "")) + "," +
               batch::csv_number(d.value("exit_code", json(nullptr))) + "," + batch::csv_field(d.value("reason", "")) + "\n";
     }
   }
   batch::write_atomic(out / "results.csv", res);
   batch::write_atomic(out / "failures.csv", fail);
+}
+
+json case_json(const batch::StudyFile& sw, const Case& c) {
+  json j = {{"id", c.id}, {"sets", c.sets}, {"axes", c.axes}};
+  if (c.ran_as >= 0) j["ran_as"] = sw.cases[static_cast<std::size_t>(c.ran_as)].id;
+  return j;
 }
 
 struct Mpi {
@@ -262,7 +332,7 @@ int sweep_command(const BatchArgs& a) {
   if (a.dry_run) {
     if (mpi.rank == 0) {
       json j = {{"base", sw.base.string()}, {"cases", json::array()}};
-      for (const auto& c : sw.cases) j["cases"].push_back({{"id", c.id}, {"sets", c.sets}, {"axes", c.axes}});
+      for (const auto& c : sw.cases) j["cases"].push_back(case_json(sw, c));
       std::cout << j.dump(2) << '\n';
     }
     return 0;
@@ -290,9 +360,10 @@ int sweep_command(const BatchArgs& a) {
   std::size_t skipped = 0;
   if (mpi.rank == 0) {
     json j = {{"sweep", fs::absolute(sw.file).string()}, {"base", fs::absolute(sw.base).string()}, {"cases", json::array()}};
-    for (const auto& c : sw.cases) j["cases"].push_back({{"id", c.id}, {"sets", c.sets}, {"axes", c.axes}});
+    for (const auto& c : sw.cases) j["cases"].push_back(case_json(sw, c));
     batch::write_atomic(out / "sweep.json", j.dump(2) + "\n");
     for (std::size_t i = 0; i < n; ++i) {
+      if (sw.cases[i].ran_as >= 0) continue;  // reported from the case it ran as
       if (batch::case_is_done(o, sw.cases[i])) {
         recs[i].state = "done";
         recs[i].data = batch::record_from_summary(batch::read_summary(batch::case_dir(out, sw.cases[i].id)));
@@ -302,8 +373,12 @@ int sweep_command(const BatchArgs& a) {
       }
     }
     write_tables(out, sw.cases, recs);
+    std::size_t merged = 0;
+    for (const auto& c : sw.cases) merged += c.ran_as >= 0;
     if (!a.quiet)
-      std::cerr << "aggflow sweep: " << n << " cases, " << skipped << " already finished, " << todo.size() << " to run"
+      std::cerr << "aggflow sweep: " << n << " cases"
+                << (merged ? " (" + std::to_string(merged) + " reported from a case of equal force ratios)" : std::string())
+                << ", " << skipped << " already finished, " << todo.size() << " to run"
                 << (mpi.on ? " on " + std::to_string(mpi.size) + " MPI ranks" : " with " + std::to_string(o.jobs) + " at once")
                 << " -> " << out.string() << '\n';
   }
@@ -397,9 +472,10 @@ int sweep_command(const BatchArgs& a) {
   std::size_t n_done = 0, n_failed = 0, n_pending = 0;
   std::string first_failure;
   for (std::size_t i = 0; i < n; ++i) {
-    if (recs[i].state == "done") ++n_done;
-    else if (recs[i].state == "failed") {
-      if (n_failed++ == 0) first_failure = sw.cases[i].id + ": " + recs[i].data.value("reason", std::string());
+    const Record& r = sw.cases[i].ran_as < 0 ? recs[i] : recs[static_cast<std::size_t>(sw.cases[i].ran_as)];
+    if (r.state == "done") ++n_done;
+    else if (r.state == "failed") {
+      if (n_failed++ == 0) first_failure = sw.cases[i].id + ": " + r.data.value("reason", std::string());
     } else ++n_pending;
   }
   if (!completed || n_pending > 0) {
