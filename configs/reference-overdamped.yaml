@@ -24,3 +24,4 @@ outputs:
 run:
   duration_strain: 1320    # the cap, 105 revolutions of strain 4 pi
   until_steady: true
+  checkpoint_interval_strain: 12.566   # once per revolution: each checkpoint restarts the solver (docs/integrators.md, "Output step")

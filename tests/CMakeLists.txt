@@ -125,6 +125,10 @@ add_test(NAME outputs:python_module
          COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/outputs_module.py ${AGGFLOW_OUTPUTS_DIR}/reference
                  ${AGGFLOW_OUTPUTS_DIR}/sweep)
 set_tests_properties(outputs:python_module PROPERTIES FIXTURES_REQUIRED "outputs_reference;outputs_sweep" LABELS outputs)
+add_test(NAME outputs:sweep_archive
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs/sweep_archive.sh $<TARGET_FILE:aggflow_cli> ${CMAKE_SOURCE_DIR}
+                 ${AGGFLOW_OUTPUTS_DIR}/sweep ${AGGFLOW_OUTPUTS_DIR}/sweep-archive)
+set_tests_properties(outputs:sweep_archive PROPERTIES FIXTURES_REQUIRED outputs_sweep LABELS outputs)
 add_test(NAME outputs:paraview
          COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/outputs/paraview_fields.py ${AGGFLOW_OUTPUTS_DIR}/lbm_ibm
                  ${AGGFLOW_OUTPUTS_DIR}/paraview-slice.png)

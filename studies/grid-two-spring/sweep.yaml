@@ -17,6 +17,7 @@ set:
   run.duration_strain: 1320
   run.until_steady: true
   observables[0].stop_on_breakage: true
+  outputs: []                        # the tables need summary.json and timeseries.csv only
 axes:
   study.aggregate: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
   study.ffp_max_N: [1.0e-9, 1.0e-10, 1.0e-11]
