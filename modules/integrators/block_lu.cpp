@@ -33,21 +33,23 @@ void BlockLU::analyse(std::size_t nodes, std::vector<std::pair<std::uint32_t, st
     adj[i].insert(j), adj[j].insert(i);
   }
   // Minimum degree (ties: the lowest label, for a deterministic order); eliminating a node joins its
-  // remaining neighbours (the fill), which are its links. The O(n^2) search is nothing beside a
-  // factorization for aggregates of hundreds of particles, and runs only when the pairs change.
+  // remaining neighbours (the fill), which are its links. The nodes wait in a queue ordered by
+  // (degree, label), so that an analysis costs O((n + fill) log n), not a scan of all nodes per pivot.
   order_.clear(), pos_.assign(n, 0);
   std::vector<std::vector<std::uint32_t>> later(n);  // by node: its neighbours when eliminated
-  std::vector<char> done(n, 0);
+  std::set<std::pair<std::size_t, std::uint32_t>> queue;
+  for (std::uint32_t v = 0; v < n; ++v) queue.emplace(adj[v].size(), v);
   for (std::uint32_t p = 0; p < n; ++p) {
-    std::uint32_t best = n;
-    for (std::uint32_t v = 0; v < n; ++v)
-      if (!done[v] && (best == n || adj[v].size() < adj[best].size())) best = v;
-    done[best] = 1, pos_[best] = p, order_.push_back(best);
+    const std::uint32_t best = queue.begin()->second;
+    queue.erase(queue.begin());
+    pos_[best] = p, order_.push_back(best);
     later[best].assign(adj[best].begin(), adj[best].end());
     for (const auto a : later[best]) {
+      queue.erase({adj[a].size(), a});
       adj[a].erase(best);
       for (const auto b : later[best])
         if (b != a) adj[a].insert(b);
+      queue.emplace(adj[a].size(), a);
     }
   }
   // Blocks: the diagonal ones by node, then (p, q) and (q, p) for each link.
