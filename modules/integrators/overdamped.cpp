@@ -151,7 +151,7 @@ void Overdamped::declare(ParamDecl& d) {
       .positive().max(1.0);
   d.integer("max_order", 5, "largest BDF order (1-5)").min(1).max(5);
   d.integer("max_newton_iterations", 3, "most Newton iterations of one step before it is retried smaller").min(1).max(50);
-  d.integer("setup_interval_steps", 2,
+  d.integer("setup_interval_steps", 1,
             "most internal steps between set-ups of the preconditioner (CVODE's msbp, whose own default is 20)")
       .min(1).max(1000);
   d.integer("krylov_dim", 10, "largest Krylov subspace of the GMRES linear solver").min(1).max(200);

@@ -80,8 +80,8 @@ void Overdamped::Impl::start(std::vector<double>& y0, double t0) {
   CVodeSetErrHandlerFn(mem, &Impl::cv_silent, nullptr);  // failures become NumericalError below
   ls = SUNLinSol_SPGMR(y, SUN_PREC_RIGHT, krylov_dim, ctx);
   if (!ls) throw NumericalError("integrator 'overdamped': SUNLinSol_SPGMR failed");
-  // The contacts' stiffness changes steeply with the gap: set-ups every setup_interval steps, more
-  // often than CVODE's 20 (docs/integrators.md, "Solver").
+  // The contacts' stiffness changes steeply with the gap: set-ups every setup_interval steps (by
+  // default every step), more often than CVODE's 20 (docs/integrators.md, "Solver").
   check(CVodeSetLSetupFrequency(mem, setup_interval), "CVodeSetLSetupFrequency");
   check(CVodeSetLinearSolver(mem, ls, nullptr), "CVodeSetLinearSolver");
   check(CVodeSetPreconditioner(mem, &Impl::cv_psetup, &Impl::cv_psolve), "CVodeSetPreconditioner");
