@@ -98,6 +98,14 @@ void check_same_run(const fs::path& a, const fs::path& b, const std::vector<std:
     INFO(k);
     CHECK(sa.value(k, nlohmann::json()) == sb.value(k, nlohmann::json()));
   }
+  // the implicit integrator's counters cover the whole run, resumed or not (they are checkpointed;
+  // the pattern analyses are this process's: a resumed run analyses its first pattern again)
+  if (sa.contains("overdamped")) {
+    auto oa = sa["overdamped"], ob = sb["overdamped"];
+    oa.erase("preconditioner_pattern_analyses"), ob.erase("preconditioner_pattern_analyses");
+    INFO(oa.dump() << "\n" << ob.dump());
+    CHECK(oa == ob);
+  }
   CHECK(sb["checkpoint"]["resumed_at_step"].is_number_integer());
 }
 
@@ -173,6 +181,31 @@ TEST_CASE("resume: overdamped with inertia killed with SIGKILL continues bit for
                       {"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=" + strain,
                        "--set", "run.until_steady=false", "--set", "run.checkpoint_interval_strain=" + every, "--set",
                        "study.ffp_max_N=1e-9", "--set", "integrator.inertia=true", "-q"});
+}
+
+TEST_CASE("resume: overdamped stopped by SIGTERM resumes from its last scheduled checkpoint, bit for bit", "[resume][overdamped]") {
+  // A checkpoint restarts CVODE: one written at the signal would make the resumed run another run,
+  // so the interruption keeps the last scheduled one and the resume rolls back to it.
+  const fs::path d = scratch("overdamped-sigterm");
+  const std::vector<std::string> args{"run", kSource + "/configs/reference-overdamped.yaml", "--set", "run.duration_strain=4",
+                                      "--set", "run.until_steady=false", "--set", "run.checkpoint_interval_strain=0.5",
+                                      "-q", "--out"};
+  auto whole = args, term = args;
+  whole.push_back((d / "whole").string());
+  term.push_back((d / "term").string());
+  {
+    int ws = 0;
+    waitpid(spawn(whole), &ws, 0);
+    REQUIRE((WIFEXITED(ws) && WEXITSTATUS(ws) == 0));
+  }
+  const int st = interrupt_after(spawn(term), d / "term" / "checkpoint.h5", std::chrono::milliseconds(150), SIGTERM);
+  REQUIRE(WIFEXITED(st));
+  REQUIRE(WEXITSTATUS(st) == 130);
+  const auto s = summary(d / "term");
+  CHECK(s["status"] == "interrupted");
+  CHECK_THAT(s["message"].get<std::string>(), Contains("continues from the last scheduled checkpoint"));
+  REQUIRE(cli("resume " + (d / "term").string() + " -q").code == 0);
+  check_same_run(d / "whole", d / "term", {});
 }
 
 TEST_CASE("resume: SIGTERM checkpoints and exits 130, the resumed run matches the uninterrupted one", "[resume]") {

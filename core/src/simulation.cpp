@@ -458,7 +458,20 @@ RunResult Simulation::run() {
         res.status = "interrupted";
         res.message = fmt::format("interrupted at step {}; continue with `aggflow resume {}`", clock.step,
                                   scene_.out_dir.string());
-        write_checkpoint();  // before the closing row and frame below, which a resume rolls back
+        // An integrator that restarts at a checkpoint would make the resumed run another run: the
+        // last scheduled checkpoint stands (a resume rolls back to it), unless there is none yet.
+        const bool scheduled = checkpoints_written_ > 0 || resumed_at_step_ >= 0;
+        if (!integrator_->checkpoint_changes_run() || !scheduled) {
+          if (integrator_->checkpoint_changes_run())
+            scene_.log->warn("interrupted before the first scheduled checkpoint: the checkpoint written now restarts "
+                             "the integrator, so the resumed run is not bitwise the uninterrupted one");
+          write_checkpoint();  // before the closing row and frame below, which a resume rolls back
+        } else {
+          res.message = fmt::format("interrupted at step {}; `aggflow resume {}` continues from the last scheduled "
+                                    "checkpoint (the integrator restarts at checkpoints: one written now would change "
+                                    "the run)",
+                                    clock.step, scene_.out_dir.string());
+        }
         break;
       }
       if (checkpoint_every_ > 0 && clock.step % checkpoint_every_ == 0 && clock.step < end_step_) write_checkpoint();

@@ -275,8 +275,29 @@ double Overdamped::max_stable_dt(const StabilityInput&, std::string& why) const 
   return std::numeric_limits<double>::infinity();
 }
 
-void Overdamped::save(const StateArchive::Scope&) const { impl_->need_init = true; }
-void Overdamped::restore(const StateArchive::Scope&) { impl_->need_init = true; }
+// The counters go with the checkpoint, so that a resumed run's summary counts the whole run as the
+// uninterrupted one's does (the live solver's are in: both runs restart the solver here).
+void Overdamped::save(const StateArchive::Scope& a) const {
+  const Impl& m = *impl_;
+  Impl::Stats t = m.done;
+  if (m.mem) t.add(m.mem);
+  a.put("counters", std::vector<std::int64_t>{t.nst, t.nfe, t.nni, t.ncfn, t.netf, t.nli, t.npe, m.restarts,
+                                              m.overlap_rejections, m.inner_rebuilds, m.hist.separations,
+                                              m.hist.formations, m.hist.holds, m.pre ? m.pre->pattern_analyses : 0,
+                                              m.pre ? m.pre->refusals : 0});
+  impl_->need_init = true;
+}
+void Overdamped::restore(const StateArchive::Scope& a) {
+  Impl& m = *impl_;
+  m.free_solver();  // a live solver's counters are in the restored ones
+  const auto& c = a.ints("counters", 15);
+  m.done = {c[0], c[1], c[2], c[3], c[4], c[5], c[6]};
+  m.restarts = c[7], m.overlap_rejections = c[8], m.inner_rebuilds = c[9];
+  m.hist.separations = c[10], m.hist.formations = c[11], m.hist.holds = c[12];
+  m.restored_pre_counts = {c[13], c[14]};
+  if (m.pre) m.pre->pattern_analyses = c[13], m.pre->refusals = c[14];
+  m.need_init = true;
+}
 
 void Overdamped::summary(nlohmann::json& j) const {
   const Impl& m = *impl_;

@@ -28,6 +28,7 @@ class Overdamped final : public Integrator, public CarriesHistory {
   bool uses_mobility() const override { return true; }
   /// A checkpoint restarts the solver from the committed state (the next step), so that a resumed
   /// run continues exactly as the uninterrupted one.
+  bool checkpoint_changes_run() const override { return true; }  // CVODE restarts at every checkpoint
   void save(const StateArchive::Scope& a) const override;
   void restore(const StateArchive::Scope& a) override;
   void summary(nlohmann::json& j) const override;

@@ -20,6 +20,7 @@
 #include <sundials/sundials_linearsolver.h>
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace aggflow::modules {
@@ -75,6 +76,7 @@ struct Overdamped::Impl {
     }
   } done;
   long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0;
+  std::pair<long, long> restored_pre_counts{0, 0};  // from a checkpoint: the preconditioner's counters
   std::vector<int> root_dir, roots_found;
 
   Impl() = default;

@@ -175,6 +175,7 @@ void Overdamped::Impl::first_use(System& s) {
   for (const auto& law : hist.laws()) finite_differences |= law.finite_differences;
   pre = std::make_unique<OverdampedPreconditioner>(
       OverdampedPreconditioner::Problem{trial, drag, rot_mobility, flow_gradient, hist, inertial});
+  pre->pattern_analyses = restored_pre_counts.first, pre->refusals = restored_pre_counts.second;
 }
 
 }  // namespace aggflow::modules

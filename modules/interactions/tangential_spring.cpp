@@ -129,6 +129,7 @@ void TangentialSpring::commit(const ParticleState&, const PairView&, const Tally
 void TangentialSpring::save(const StateArchive::Scope& a) const {
   a.put("counts", std::vector<std::int64_t>{static_cast<std::int64_t>(bonded_), static_cast<std::int64_t>(max_bonded_),
                                             static_cast<std::int64_t>(capped_steps_)});
+  a.put("continuous_form_events", continuous_->counters());  // the implicit integrator's cap events
 }
 
 void TangentialSpring::restore(const StateArchive::Scope& a) {
@@ -136,6 +137,7 @@ void TangentialSpring::restore(const StateArchive::Scope& a) {
   bonded_ = static_cast<std::size_t>(n[0]);
   max_bonded_ = static_cast<std::size_t>(n[1]);
   capped_steps_ = static_cast<std::size_t>(n[2]);
+  continuous_->set_counters(a.ints("continuous_form_events", 2));
 }
 
 void TangentialSpring::summary(nlohmann::json& j) const {

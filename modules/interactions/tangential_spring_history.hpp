@@ -5,6 +5,8 @@
 // analytic derivative blocks of an implicit integrator's preconditioner. The same law as the
 // explicit update of tangential_spring.hpp, for an integrator that carries the history as state.
 
+#include <cstdint>
+#include <vector>
 #include "aggflow/history_state.hpp"
 #include "modules/interactions/tangential_spring.hpp"
 
@@ -35,7 +37,9 @@ class TangentialSpringHistory final : public HistoryDynamics {
   void on_start(const HistorySlots& slots, double* y) override;
   std::unique_ptr<HistoryJacobian> jacobian() const override;
   void summary(nlohmann::json& j) const override;
-
+  /// The event counters (spring_resets, springs_lost), for the law's checkpoint.
+  std::vector<std::int64_t> counters() const { return {spring_resets_, springs_lost_}; }
+  void set_counters(const std::vector<std::int64_t>& c) { spring_resets_ = c.at(0), springs_lost_ = c.at(1); }
 
  private:
   void cap_event(std::size_t q, unsigned passed, const HistorySlots& slots, double* y);

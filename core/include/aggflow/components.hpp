@@ -242,6 +242,11 @@ class Integrator {
   virtual double default_dt(const Scene&) const { return 0.0; }
   /// The largest stable step for these inputs, s, and a one-line statement of the bound.
   virtual double max_stable_dt(const StabilityInput& in, std::string& why) const = 0;
+  /// True when writing a checkpoint changes the run that follows it (the integrator restarts
+  /// there, as an implicit solver whose history the checkpoint cannot hold). The loop then writes
+  /// checkpoints on their schedule only: an interruption keeps the last scheduled one, so that the
+  /// resumed run is bitwise the uninterrupted one (docs/checkpoint.md).
+  virtual bool checkpoint_changes_run() const { return false; }
   virtual void save(const StateArchive::Scope&) const {}
   virtual void restore(const StateArchive::Scope&) {}
   virtual void summary(nlohmann::json&) const {}
