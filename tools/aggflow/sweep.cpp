@@ -72,22 +72,8 @@ std::optional<double> number(const std::string& text) {
   return v;
 }
 
-// Reads the value of `key` for a case: its own overrides, then the common ones, then the base config.
-std::optional<double> lookup_real(const std::string& key, const std::vector<std::string>& sets, const YAML::Node& base) {
-  for (auto it = sets.rbegin(); it != sets.rend(); ++it)
-    if (it->rfind(key + "=", 0) == 0) return number(it->substr(key.size() + 1));
-  YAML::Node n = YAML::Clone(base);
-  std::stringstream ss(key);
-  std::string part;
-  while (std::getline(ss, part, '.')) {
-    if (!n.IsMap() || !n[part]) return std::nullopt;
-    n = n[part];
-  }
-  if (!n.IsScalar()) return std::nullopt;
-  return number(n.Scalar());
-}
-
-// The text of `key` for a case, as lookup_real (the empty string when neither gives it).
+// The text of `key` for a case: its own overrides, then the common ones, then the base config (the
+// empty string when none gives it as a scalar).
 std::string lookup_text(const std::string& key, const std::vector<std::string>& sets, const YAML::Node& base) {
   for (auto it = sets.rbegin(); it != sets.rend(); ++it)
     if (it->rfind(key + "=", 0) == 0) return it->substr(key.size() + 1);
@@ -99,6 +85,13 @@ std::string lookup_text(const std::string& key, const std::vector<std::string>& 
     n = n[part];
   }
   return n.IsScalar() ? n.Scalar() : "";
+}
+
+// The value of `key` for a case as a number (lookup_text).
+std::optional<double> lookup_real(const std::string& key, const std::vector<std::string>& sets, const YAML::Node& base) {
+  const std::string text = lookup_text(key, sets, base);
+  if (text.empty()) return std::nullopt;
+  return number(text);
 }
 
 // `merge_equal_ratios: true`: the inertia-free limit (overdamped without inertia) depends on the
