@@ -10,7 +10,8 @@ page regenerates byte for byte (tests/check_study_pages.sh diffs it):
   study.json       what was run: title, sweep files, tangential law, steady test, machine, wall
                    times, what is pending, and optionally a study to set beside this one
   results.csv      `aggflow sweep`'s results (the contract's columns, docs/studies.md)
-  per_case.csv     per surviving case: <Df> per completed revolution, whether it reached the steady state
+  per_case.csv     per surviving case: <Df> per completed revolution, whether it reached the steady state,
+                   and where the windowed steady test ran, df_limit and its standard error
   cost.csv         per force-ratio row: mean wall time per case and internal steps per unit strain
   findings.md      the prose (findings, explanations); included as it is
 
@@ -46,7 +47,9 @@ def load_study(d):
     """The committed files of a study folder as plain Python data."""
     meta = json.load(open(os.path.join(d, "study.json")))
     rows = ao.result_rows(d)
-    per_case = {r["case"]: dict(revs=[float(v) for v in r["df_per_revolution"].split()], steady=r["steady"] == "yes")
+    per_case = {r["case"]: dict(revs=[float(v) for v in r["df_per_revolution"].split()], steady=r["steady"] == "yes",
+                                limit=float(r["df_limit"]) if r.get("df_limit") else None,
+                                limit_se=float(r["df_limit_se"]) if r.get("df_limit_se") else None)
                 for r in ao.load_rows(os.path.join(d, "per_case.csv"))}
     cost = {ratio_key(r): r for r in ao.load_rows(os.path.join(d, "cost.csv"))}
     return meta, rows, per_case, cost
@@ -60,7 +63,9 @@ def row_stats(rows, per_case):
         sv = [r for r in cs if r["outcome"] != "broke"]
         last = [float(r["mean_df"]) for r in sv if r["mean_df"]]
         pc = [per_case[r["case"]] for r in sv if r["case"] in per_case]
-        out[k] = dict(n=len(cs), broke=len(cs) - len(sv), survived=len(sv), last=last,
+        limits = [c["limit"] for c in pc if c.get("limit") is not None]
+        ses = [c["limit_se"] for c in pc if c.get("limit_se") is not None]
+        out[k] = dict(n=len(cs), broke=len(cs) - len(sv), survived=len(sv), last=last, limits=limits, ses=ses,
                       steady=sum(1 for c in pc if c["steady"]),
                       revs=statistics.mean(len(c["revs"]) for c in pc) if pc else None)
     return out
@@ -94,11 +99,24 @@ def page(d):
         md += [f"- **Pending:** {meta['pending']}"]
     md += ["", "Reproduce:", "", "```sh"] + meta["commands"] + ["```", ""]
 
-    md += ["## Outcome and ⟨Df⟩ per force-ratio row", "",
-           "| F*n | F*t | cases | broke | survived | steady | mean revolutions | survivors' ⟨Df⟩ (last revolution) | min–max |",
-           "|---|---|---|---|---|---|---|---|---|"]
+    long_time = any(c.get("limit") is not None for c in per_case.values())
+    md += ["## Outcome and ⟨Df⟩ per force-ratio row", ""]
+    if long_time:  # the windowed steady test: each survivor's df_limit, the window's mean
+        md += ["| F*n | F*t | cases | broke | survived | steady | mean revolutions | survivors' df_limit | min–max | "
+               "mean standard error |", "|---|---|---|---|---|---|---|---|---|---|"]
+    else:
+        md += ["| F*n | F*t | cases | broke | survived | steady | mean revolutions | survivors' ⟨Df⟩ (last revolution) | "
+               "min–max |", "|---|---|---|---|---|---|---|---|---|"]
     for (fn, ft), s in stats.items():
-        if s["last"]:
+        if long_time:
+            if s["limits"]:
+                md.append(f"| {g(fn)} | {g(ft)} | {s['n']} | {s['broke']} | {s['survived']} | {s['steady']} | "
+                          f"{s['revs']:.1f} | {statistics.mean(s['limits']):.3f} | {min(s['limits']):.3f}–"
+                          f"{max(s['limits']):.3f} | {statistics.mean(s['ses']):.4f} |")
+            else:
+                md.append(f"| {g(fn)} | {g(ft)} | {s['n']} | {s['broke']} | {s['survived']} | {s['steady']} | – | – | – "
+                          f"| – |")
+        elif s["last"]:
             md.append(f"| {g(fn)} | {g(ft)} | {s['n']} | {s['broke']} | {s['survived']} | {s['steady']} | "
                       f"{s['revs']:.1f} | {statistics.mean(s['last']):.3f} | {min(s['last']):.3f}–{max(s['last']):.3f} |")
         else:
@@ -130,11 +148,23 @@ def page(d):
 
     md += ["## Findings", "", open(os.path.join(d, "findings.md")).read().rstrip("\n"), ""]
 
-    md += ["## ⟨Df⟩ per revolution of the survivors", "",
-           "| case | F*n | F*t | ⟨Df⟩ per revolution | steady |", "|---|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (-float(r["fn_ratio"]), -float(r["ft_ratio"]), int(r["aggregate"]))):
-        c = per_case.get(r["case"])
-        if r["outcome"] != "broke" and c and c["revs"]:
+    survivors = [r for r in sorted(rows, key=lambda r: (-float(r["fn_ratio"]), -float(r["ft_ratio"]), int(r["aggregate"])))
+                 if r["outcome"] != "broke" and per_case.get(r["case"]) and per_case[r["case"]]["revs"]]
+    if long_time:  # a hundred revolutions per case: a figure per row, and each case's limit
+        md += ["## ⟨Df⟩ per revolution of the survivors", "",
+               "![per-revolution <Df> of the survivors, a panel per force-ratio row](df_per_revolution.png)", "",
+               "| case | F*n | F*t | revolutions | df_limit | standard error | steady |", "|---|---|---|---|---|---|---|"]
+        for r in survivors:
+            c = per_case[r["case"]]
+            lim = f"{c['limit']:.4f}" if c.get("limit") is not None else "–"
+            se = f"{c['limit_se']:.4f}" if c.get("limit_se") is not None else "–"
+            md.append(f"| {r['case']} | {g(float(r['fn_ratio']))} | {g(float(r['ft_ratio']))} | {len(c['revs'])} | "
+                      f"{lim} | {se} | {'yes' if c['steady'] else 'no'} |")
+    else:
+        md += ["## ⟨Df⟩ per revolution of the survivors", "",
+               "| case | F*n | F*t | ⟨Df⟩ per revolution | steady |", "|---|---|---|---|---|"]
+        for r in survivors:
+            c = per_case[r["case"]]
             md.append(f"| {r['case']} | {g(float(r['fn_ratio']))} | {g(float(r['ft_ratio']))} | "
                       + ", ".join(f"{v:.3f}" for v in c["revs"]) + f" | {'yes' if c['steady'] else 'no'} |")
     md += [""]
@@ -188,7 +218,9 @@ def collect(study_dir, sweep_dirs):
     walls, by_row = [], {}
     with open(os.path.join(study_dir, "per_case.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["case", "df_per_revolution", "steady"])
+        limits = any("df_limit" in (study.cases[r["case"]].summary if r["case"] in study.cases else {})
+                     for r in ao.result_rows(joined))
+        w.writerow(["case", "df_per_revolution", "steady"] + (["df_limit", "df_limit_se"] if limits else []))
         for r in ao.result_rows(joined):
             s = study.cases[r["case"]].summary if r["case"] in study.cases else ao.load_summary(
                 os.path.join(joined, "cases", ao.case_run_id(r)))
@@ -197,8 +229,10 @@ def collect(study_dir, sweep_dirs):
             steps = s.get("overdamped", {}).get("internal_steps", s.get("steps", 0))
             by_row.setdefault(ratio_key(r), []).append((s.get("wall_time_s", 0.0), steps, s.get("strain", 0.0)))
             if r["outcome"] != "broke" and s.get("df_mean_per_revolution"):
+                num = lambda v: "" if v is None else f"{v:.10g}"
                 w.writerow([r["case"], " ".join(f"{v:.10g}" for v in s["df_mean_per_revolution"]),
-                            "yes" if s.get("steady") else "no"])
+                            "yes" if s.get("steady") else "no"]
+                           + ([num(s.get("df_limit")), num(s.get("df_limit_se"))] if limits else []))
     with open(os.path.join(study_dir, "cost.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["fn_ratio", "ft_ratio", "mean_wall_s", "steps_per_strain"])
@@ -207,6 +241,8 @@ def collect(study_dir, sweep_dirs):
             sps = [st / sn for _, st, sn in cs if sn > 0]
             w.writerow([g(k[0]), g(k[1]), f"{statistics.mean(c[0] for c in cs):.6g}",
                         f"{statistics.mean(sps):.6g}" if sps else ""])
+    if limits:
+        per_revolution_figure(study_dir)
     walls.sort()
     q = lambda p: walls[min(len(walls) - 1, int(p * (len(walls) - 1)))]
     meta_path = os.path.join(study_dir, "study.json")
@@ -214,6 +250,39 @@ def collect(study_dir, sweep_dirs):
     meta["case_wall_s"] = dict(median=q(0.5), p90=q(0.9), max=walls[-1], sum=sum(walls))
     with open(meta_path, "w") as f:
         f.write(json.dumps(meta, indent=1, ensure_ascii=False) + "\n")
+
+
+def per_revolution_figure(d):
+    """df_per_revolution.png: the survivors' per-revolution <Df>, a panel per force-ratio row, each
+    case's df_limit as a dashed line at the end."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    _, rows, per_case, _ = load_study(d)
+    keys = [k for k in row_order({ratio_key(r) for r in rows})
+            if any(r["outcome"] != "broke" and r["case"] in per_case and ratio_key(r) == k for r in rows)]
+    cols = 4
+    nrow = max(1, (len(keys) + cols - 1) // cols)
+    fig, axes = plt.subplots(nrow, cols, figsize=(4 * cols, 2.8 * nrow), sharex=True, sharey=True, squeeze=False)
+    for ax, k in zip(axes.flat, keys):
+        for r in rows:
+            c = per_case.get(r["case"])
+            if ratio_key(r) != k or r["outcome"] == "broke" or not c or r.get("ran_as"):
+                continue
+            n = range(1, len(c["revs"]) + 1)
+            line, = ax.plot(n, c["revs"], lw=0.8)
+            if c.get("limit") is not None:
+                ax.plot([len(c["revs"]) - 9, len(c["revs"])], [c["limit"]] * 2, "--", color=line.get_color(), lw=1.2)
+        ax.set_title(f"F*n = {g(k[0])}, F*t = {g(k[1])}", fontsize=9)
+    for ax in axes.flat[len(keys):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("revolution")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("<Df> per revolution")
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "df_per_revolution.png"), dpi=90)
+    plt.close(fig)
 
 
 def main():
