@@ -17,6 +17,9 @@ from breakage import kernel  # noqa: E402
 if __name__ == "__main__":
     if len(sys.argv) not in (2, 3) or (len(sys.argv) == 3 and sys.argv[2] != "--markdown"):
         sys.exit(__doc__)
+    if not os.path.isfile(os.path.join(sys.argv[1], "campaign.json")):
+        sys.exit(f"breakage_kernel.py: {sys.argv[1]}: no campaign.json there (not an `aggflow kernel` output "
+                 f"directory)\n{__doc__}")
     k = kernel.write(sys.argv[1])
     if len(sys.argv) == 3:
         print(kernel.markdown(json.loads(open(os.path.join(sys.argv[1], "kernel.json")).read())))
