@@ -3,6 +3,7 @@
 
     tools/study_results.py page STUDY_DIR [--out FILE]
     tools/study_results.py collect STUDY_DIR SWEEP_DIR [SWEEP_DIR ...]
+    tools/study_results.py doubling STUDY_DIR SWEEP_DIR   # the test of the steady test
 
 `page` writes STUDY_DIR/README.md (or --out) from the folder's committed files alone, so that the
 page regenerates byte for byte (tests/check_study_pages.sh diffs it):
@@ -14,6 +15,10 @@ page regenerates byte for byte (tests/check_study_pages.sh diffs it):
                    and where the windowed steady test ran, df_limit and its standard error
   cost.csv         per force-ratio row: mean wall time per case and internal steps per unit strain
   findings.md      the prose (findings, explanations); included as it is
+  horizon_doubling.csv  (optional) per case of a sample: df_limit at the study's horizons and with
+                   every horizon of the steady test doubled (`doubling`: SWEEP_DIR is the run of such
+                   a sample, e.g. studies/grid-two-spring/sweep-doubled.yaml); the page gives the
+                   row means and their differences
 
 `collect` turns the sweep directories of a finished grid (`aggflow sweep STUDY_DIR/sweep-*.yaml`)
 into those data files: it joins their results.csv, reads every case's summary.json, writes
@@ -147,6 +152,9 @@ def page(d):
         md += [""]
 
     md += ["## Findings", "", open(os.path.join(d, "findings.md")).read().rstrip("\n"), ""]
+    hd = os.path.join(d, "horizon_doubling.csv")
+    if os.path.exists(hd):
+        md += doubling_table(ao.load_rows(hd))
 
     survivors = [r for r in sorted(rows, key=lambda r: (-float(r["fn_ratio"]), -float(r["ft_ratio"]), int(r["aggregate"])))
                  if r["outcome"] != "broke" and per_case.get(r["case"]) and per_case[r["case"]]["revs"]]
@@ -252,6 +260,55 @@ def collect(study_dir, sweep_dirs):
         f.write(json.dumps(meta, indent=1, ensure_ascii=False) + "\n")
 
 
+def doubling_table(rows):
+    """The row means of df_limit of a sample at the study's horizons and at doubled ones."""
+    by = {}
+    for r in rows:
+        by.setdefault(ratio_key(r), []).append(r)
+    md = ["## Doubling the horizon (the test of the steady test)", "",
+          "Three survivors per row (the first three by aggregate), rerun with every horizon of the steady test "
+          "doubled ([sweep-doubled.yaml](sweep-doubled.yaml)); [horizon_doubling.csv](horizon_doubling.csv) per case.", "",
+          "| F*n | F*t | cases | broke in the longer run | row mean of df_limit | doubled | difference | "
+          "largest case difference | steady (doubled) |",
+          "|---|---|---|---|---|---|---|---|---|"]
+    worst = 0.0
+    for k in row_order(by):
+        broke = sum(1 for c in by[k] if c["steady_doubled"] == "broke")
+        cs = [c for c in by[k] if c["steady_doubled"] != "broke"]
+        if not cs:
+            md.append(f"| {g(k[0])} | {g(k[1])} | {len(by[k])} | {broke} | – | – | – | – | – |")
+            continue
+        a = statistics.mean(float(c["df_limit"]) for c in cs)
+        b = statistics.mean(float(c["df_limit_doubled"]) for c in cs)
+        dmax = max(abs(float(c["df_limit_doubled"]) - float(c["df_limit"])) for c in cs)
+        worst = max(worst, abs(b - a))
+        md.append(f"| {g(k[0])} | {g(k[1])} | {len(by[k])} | {broke} | {a:.4f} | {b:.4f} | {b - a:+.4f} | {dmax:.4f} | "
+                  f"{sum(1 for c in cs if c['steady_doubled'] == 'yes')} of {len(cs)} |")
+    md += ["", f"Largest change of a row mean (the cases that survive both): {worst:.4f}; the bound set "
+           "before the measurement: 0.01.", ""]
+    return md
+
+
+def doubling(study_dir, run_dir):
+    """horizon_doubling.csv from a sample rerun with doubled horizons (cases named as the study's)."""
+    _, rows, per_case, _ = load_study(study_dir)
+    by = {r["case"]: r for r in rows}
+    with open(os.path.join(study_dir, "horizon_doubling.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["case", "fn_ratio", "ft_ratio", "revolutions", "df_limit", "revolutions_doubled", "df_limit_doubled",
+                    "steady_doubled"])
+        for r in ao.result_rows(run_dir):
+            s = ao.load_summary(os.path.join(run_dir, "cases", r["case"]))
+            c = per_case.get(r["case"])
+            if not c or c.get("limit") is None:
+                continue
+            o = by[r["case"]]
+            broke = r["outcome"] == "broke" or s.get("df_limit") is None  # broke in the longer run
+            w.writerow([r["case"], o["fn_ratio"], o["ft_ratio"], len(c["revs"]), f"{c['limit']:.10g}",
+                        len(s.get("df_mean_per_revolution", [])), "" if broke else f"{s['df_limit']:.10g}",
+                        "broke" if broke else ("yes" if s.get("steady") else "no")])
+
+
 def per_revolution_figure(d):
     """df_per_revolution.png: the survivors' per-revolution <Df>, a panel per force-ratio row, each
     case's df_limit as a dashed line at the end."""
@@ -294,9 +351,14 @@ def main():
     c = sub.add_parser("collect", help="a finished grid's sweep directories into STUDY_DIR's data files, then the page")
     c.add_argument("study_dir")
     c.add_argument("sweep_dirs", nargs="+")
+    h = sub.add_parser("doubling", help="horizon_doubling.csv from a sample rerun with doubled horizons, then the page")
+    h.add_argument("study_dir")
+    h.add_argument("sweep_dir")
     a = ap.parse_args()
     if a.cmd == "collect":
         collect(a.study_dir, a.sweep_dirs)
+    if a.cmd == "doubling":
+        doubling(a.study_dir, a.sweep_dir)
     out = getattr(a, "out", None) or os.path.join(a.study_dir, "README.md")
     text = page(a.study_dir)
     with open(out, "w") as f:
