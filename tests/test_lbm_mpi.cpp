@@ -219,13 +219,15 @@ TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one ra
           "[ibm][mpi][resume][.mpi-serial]") {
   if (!mpirun_usable()) return;
   const fs::path d = aggflow::test::unique_temp_dir("lbm-ibm-mpi-resume");
-  const std::string args = kSource + "/configs/lbm-ibm-aggregate-reduced.yaml --set run.duration_strain=0.006 "
-                                     "--set run.sample_interval_strain=0.0005 --set flow.field_interval=3400";
+  const std::string args = kSource + "/configs/lbm-ibm-aggregate-reduced.yaml --set run.duration_strain=0.012 "
+                                     "--set run.sample_interval_strain=0.0005 --set flow.field_interval=100 "
+                                     "--set flow.resolution=2";
   run_on(1, args, d / "whole");
   // SIGTERM to mpirun reaches both ranks; they agree on the step, each writes its checkpoint, exit 130.
-  // mpirun kills ranks still alive 1 s after the signal, and rank 0's checkpoint holds the field
-  // files written so far: a frame every 3400 steps keeps it a few MB (one every 170 steps made
-  // it 70 MB, which a loaded machine did not write within that second).
+  // mpirun kills ranks still alive 1 s after the signal: the checkpoints must be written by then.
+  // Rp = 2 dx (48^3 nodes) and a field frame every 100 lattice steps keep rank 0's at about 18 MB; at
+  // Rp = 3 dx with a frame every 170 steps it was 60-80 MB, which a loaded machine did not write
+  // within that second.
   const fs::path out = d / "stopped";
   const pid_t pid = fork();
   if (pid == 0) {
@@ -265,8 +267,8 @@ TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one ra
   CHECK(slurp(d / "whole" / "timeseries.csv") == slurp(out / "timeseries.csv"));
   CHECK(dataset(d / "whole" / "trajectory.h5", "particles/aggregate/position/value") ==
         dataset(out / "trajectory.h5", "particles/aggregate/position/value"));
-  CHECK(dataset(d / "whole" / "fluid.h5", "fields/step_000003400/velocity") ==
-        dataset(out / "fluid.h5", "fields/step_000003400/velocity"));
+  CHECK(dataset(d / "whole" / "fluid.h5", "fields/step_000000100/velocity") ==
+        dataset(out / "fluid.h5", "fields/step_000000100/velocity"));
   CHECK(summary(out)["checkpoint"]["resumed_at_step"].is_number_integer());
   CHECK_FALSE(fs::exists(out / "checkpoint.h5"));
   CHECK_FALSE(fs::exists(out / "checkpoint.rank-1.h5"));
