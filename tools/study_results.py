@@ -268,13 +268,15 @@ def doubling_table(rows):
     md = ["## Doubling the horizon (the test of the steady test)", "",
           "Three survivors per row (the first three by aggregate), rerun with every horizon of the steady test "
           "doubled ([sweep-doubled.yaml](sweep-doubled.yaml)); [horizon_doubling.csv](horizon_doubling.csv) per case.", "",
-          "| F*n | F*t | cases | broke in the longer run | row mean of df_limit | doubled | difference | "
+          "| F*n | F*t | cases | broke, failed in the longer run | row mean of df_limit | doubled | difference | "
           "largest case difference | steady (doubled) |",
           "|---|---|---|---|---|---|---|---|---|"]
     worst = 0.0
     for k in row_order(by):
         broke = sum(1 for c in by[k] if c["steady_doubled"] == "broke")
-        cs = [c for c in by[k] if c["steady_doubled"] != "broke"]
+        failed = sum(1 for c in by[k] if c["steady_doubled"] == "failed")
+        broke = f"{broke}, {failed}"
+        cs = [c for c in by[k] if c["steady_doubled"] not in ("broke", "failed")]
         if not cs:
             md.append(f"| {g(k[0])} | {g(k[1])} | {len(by[k])} | {broke} | – | – | – | – | – |")
             continue
@@ -307,6 +309,11 @@ def doubling(study_dir, run_dir):
             w.writerow([r["case"], o["fn_ratio"], o["ft_ratio"], len(c["revs"]), f"{c['limit']:.10g}",
                         len(s.get("df_mean_per_revolution", [])), "" if broke else f"{s['df_limit']:.10g}",
                         "broke" if broke else ("yes" if s.get("steady") else "no")])
+        for r in ao.result_rows(run_dir, "failures.csv"):  # a numerical stop in the longer run
+            c, o = per_case.get(r["case"]), by.get(r["case"])
+            if c and o and c.get("limit") is not None:
+                w.writerow([r["case"], o["fn_ratio"], o["ft_ratio"], len(c["revs"]), f"{c['limit']:.10g}", "", "",
+                            "failed"])
 
 
 def per_revolution_figure(d):
