@@ -225,9 +225,8 @@ TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one ra
   run_on(1, args, d / "whole");
   // SIGTERM to mpirun reaches both ranks; they agree on the step, each writes its checkpoint, exit 130.
   // mpirun kills ranks still alive 1 s after the signal: the checkpoints must be written by then.
-  // Rp = 2 dx (48^3 nodes) and a field frame every 100 lattice steps keep rank 0's at about 18 MB; at
-  // Rp = 3 dx with a frame every 170 steps it was 60-80 MB, which a loaded machine did not write
-  // within that second.
+  // Rp = 2 dx (48^3 nodes) and a field frame every 100 lattice steps keep rank 0's at about 18 MB;
+  // the config's Rp = 3 dx gives 60-80 MB, which a loaded machine does not write within that second.
   const fs::path out = d / "stopped";
   const pid_t pid = fork();
   if (pid == 0) {

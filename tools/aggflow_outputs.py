@@ -244,7 +244,6 @@ class Study:
         ids = [c["id"] for c in self.meta.get("cases", [])] or [v["variant"] for v in self.meta.get("variants", [])]
         # a case of a merge_equal_ratios sweep that ran as another reads that one's files
         ran_as = {c["id"]: c["ran_as"] for c in self.meta.get("cases", []) if c.get("ran_as")}
-        self.ran_as = ran_as
         self.cases = {i: Run(os.path.join(study_dir, "cases", ran_as.get(i, i))) for i in ids}
         self._results = None
 

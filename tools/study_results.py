@@ -217,6 +217,10 @@ def merge(dirs, tmp):
     return out
 
 
+def _num(v):
+    return "" if v is None else f"{v:.10g}"
+
+
 def collect(study_dir, sweep_dirs):
     joined = merge(sweep_dirs, tempfile.mkdtemp(prefix="study_results_"))
     subprocess.run([sys.executable, os.path.join(TOOLS, "sweep_report.py"), joined, "--out", study_dir], check=True)
@@ -237,10 +241,9 @@ def collect(study_dir, sweep_dirs):
             steps = s.get("overdamped", {}).get("internal_steps", s.get("steps", 0))
             by_row.setdefault(ratio_key(r), []).append((s.get("wall_time_s", 0.0), steps, s.get("strain", 0.0)))
             if r["outcome"] != "broke" and s.get("df_mean_per_revolution"):
-                num = lambda v: "" if v is None else f"{v:.10g}"
                 w.writerow([r["case"], " ".join(f"{v:.10g}" for v in s["df_mean_per_revolution"]),
                             "yes" if s.get("steady") else "no"]
-                           + ([num(s.get("df_limit")), num(s.get("df_limit_se"))] if limits else []))
+                           + ([_num(s.get("df_limit")), _num(s.get("df_limit_se"))] if limits else []))
     with open(os.path.join(study_dir, "cost.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["fn_ratio", "ft_ratio", "mean_wall_s", "steps_per_strain"])

@@ -349,7 +349,7 @@ int sweep_command(const BatchArgs& a) {
 
   const std::size_t n = sw.cases.size();
   std::vector<Record> recs(n);
-  std::vector<int> todo;  // case indices still to run (the same list on every rank)
+  std::vector<int> to_run;  // case indices still to run (the same list on every rank)
   std::size_t skipped = 0;
   if (mpi.rank == 0) {
     json j = {{"sweep", fs::absolute(sw.file).string()}, {"base", fs::absolute(sw.base).string()}, {"cases", json::array()}};
@@ -362,7 +362,7 @@ int sweep_command(const BatchArgs& a) {
         recs[i].data = batch::record_from_summary(batch::read_summary(batch::case_dir(out, sw.cases[i].id)));
         ++skipped;
       } else {
-        todo.push_back(static_cast<int>(i));
+        to_run.push_back(static_cast<int>(i));
       }
     }
     write_tables(out, sw.cases, recs);
@@ -371,22 +371,22 @@ int sweep_command(const BatchArgs& a) {
     if (!a.quiet)
       std::cerr << "aggflow sweep: " << n << " cases"
                 << (merged ? " (" + std::to_string(merged) + " reported from a case of equal force ratios)" : std::string())
-                << ", " << skipped << " already finished, " << todo.size() << " to run"
+                << ", " << skipped << " already finished, " << to_run.size() << " to run"
                 << (mpi.on ? " on " + std::to_string(mpi.size) + " MPI ranks" : " with " + std::to_string(o.jobs) + " at once")
                 << " -> " << out.string() << '\n';
   }
 #ifdef AGGFLOW_HAVE_MPI
   if (mpi.on) {
-    int m = static_cast<int>(todo.size());
+    int m = static_cast<int>(to_run.size());
     MPI_Bcast(&m, 1, MPI_INT, 0, MPI_COMM_WORLD);
-    todo.resize(static_cast<std::size_t>(m));
-    if (m > 0) MPI_Bcast(todo.data(), m, MPI_INT, 0, MPI_COMM_WORLD);
+    to_run.resize(static_cast<std::size_t>(m));
+    if (m > 0) MPI_Bcast(to_run.data(), m, MPI_INT, 0, MPI_COMM_WORLD);
   }
 #endif
   // This rank's share: every size-th case of the list, starting at its rank.
   std::vector<std::size_t> mine;
-  for (std::size_t j = static_cast<std::size_t>(mpi.rank); j < todo.size(); j += static_cast<std::size_t>(mpi.size))
-    mine.push_back(static_cast<std::size_t>(todo[j]));
+  for (std::size_t j = static_cast<std::size_t>(mpi.rank); j < to_run.size(); j += static_cast<std::size_t>(mpi.size))
+    mine.push_back(static_cast<std::size_t>(to_run[j]));
 
   std::size_t finished = 0;
   auto progress = [&](std::size_t i, const Record& r) {
