@@ -43,6 +43,9 @@ set_tests_properties("unit:lbm_ibm under mpirun: a run stopped on 2 ranks resume
 # The long kill campaign (tests/test_kill_trials.cpp, hidden from the discovery above): 100 trials.
 add_test(NAME kill:trials_long COMMAND aggflow_tests "[kill-long]")
 set_tests_properties(kill:trials_long PROPERTIES LABELS long TIMEOUT 3600)
+# The long overdamped runs (hidden from the discovery above): runs of hundreds of revolutions.
+add_test(NAME "long:overdamped runs of hundreds of revolutions" COMMAND aggflow_tests "[overdamped][.long]")
+set_tests_properties("long:overdamped runs of hundreds of revolutions" PROPERTIES LABELS long TIMEOUT 1200)
 
 # The kernel alone: a program linked against aggflow::core only, its components registered by hand.
 add_executable(kernel_alone kernel_alone.cpp)

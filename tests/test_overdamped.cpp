@@ -382,6 +382,26 @@ TEST_CASE("overdamped: a spring event found beyond the output time is taken up a
   CHECK(r.summary["overdamped"]["springs_lost"].get<long long>() > 50);
 }
 
+TEST_CASE("overdamped: an accepted step that puts two spheres inside each other is undone and retried smaller",
+          "[overdamped][.long]") {
+  // Aggregate 3 at (F*n, F*t) = (100, 1), (Ff/p)max = 1e-11 N, the default two_spring law, as the
+  // grid runs it: at strain 2164.9 (revolution 172) one step's Newton iteration converged with a
+  // bonded pair 0.29 nm inside each other, and the restart at a bond-separation root in that step
+  // failed without recovery (CV_FIRST_RHSFUNC_ERR). The step is undone and retried from its start.
+  // About 40 s.
+  LoadOptions opt;
+  opt.overrides = {"study.aggregate=3", "study.ffp_max_N=1.0e-11", "study.fn_ratio=100", "study.ft_ratio=1",
+                   "run.until_steady=false", "run.duration_strain=2166", "outputs=[]"};
+  RunConfig cfg = load_config(std::string(AGGFLOW_SOURCE_DIR) + "/configs/reference-overdamped.yaml", opt,
+                              test::test_registries());
+  Simulation sim(cfg, test::test_registries(), test::scratch_dir("od-overlap-rollback"), test::quiet_logger());
+  sim.setup();
+  const RunResult r = sim.run();
+  CHECK(r.summary["status"].get<std::string>() == "completed");
+  CHECK(r.summary["strain"].get<double>() == Approx(2166.0).epsilon(1e-9));
+  CHECK(r.summary["overdamped"]["overlap_rollbacks"].get<long long>() >= 1);
+}
+
 TEST_CASE("overdamped: a pair pulled beyond bond_gap loses its springs at the crossing, as in the explicit scheme",
           "[overdamped]") {
   // A doublet along z with a weak normal bond (F*n = 0.01) turns into the extensional axis of the

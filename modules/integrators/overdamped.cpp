@@ -59,11 +59,46 @@ bool Overdamped::Impl::assign_slots(const double* yv) {
 /// Positions and the history rows of the force evaluation from y. False when two solid spheres
 /// overlap (no pair law is valid there).
 bool Overdamped::Impl::unpack(const double* yv) {
-  for (std::size_t i = 0; i < n; ++i) trial.x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
-  for (const Pair& p : pairs())
-    if (!((trial.x[p.j] - trial.x[p.i]).norm() > trial.radius[p.i] + trial.radius[p.j])) return false;
+  if (overlapping(yv)) return false;
   h.resize_rows(pairs().size());
   hist.unpack(trial, pairs(), yv, h);
+  return true;
+}
+
+/// The trial positions from y; true when two solid spheres of a listed pair overlap.
+bool Overdamped::Impl::overlapping(const double* yv) {
+  for (std::size_t i = 0; i < n; ++i) trial.x[i] = Eigen::Vector3d(yv[3 * i], yv[3 * i + 1], yv[3 * i + 2]);
+  for (const Pair& p : pairs())
+    if (!((trial.x[p.j] - trial.x[p.i]).norm() > trial.radius[p.i] + trial.radius[p.j])) return true;
+  return false;
+}
+
+/// Undoes an accepted step whose state has two spheres inside each other. The Newton iteration
+/// can converge across a contact (the right-hand side is not evaluated at the corrected state, and
+/// a law's overlap guard holds its force constant below a least gap), and no pair law holds there:
+/// the next right-hand side, or a restart at an event in that step, would fail without recovery
+/// (CV_FIRST_RHSFUNC_ERR). The solver restarts from the step's start (CVODE's interpolant there
+/// is the accepted state of the step before) with a tenth of the step. t: set to that start.
+bool Overdamped::Impl::roll_back_overlap(double& t) {
+  if (!overlapping(N_VGetArrayPointer(y))) {
+    rollbacks_in_a_row = 0;
+    return false;
+  }
+  double tn = 0.0, hu = 0.0;
+  check(CVodeGetCurrentTime(mem, &tn), "CVodeGetCurrentTime");
+  check(CVodeGetLastStep(mem, &hu), "CVodeGetLastStep");
+  const double tb = tn - hu;
+  check(CVodeGetDky(mem, tb, 0, y), "CVodeGetDky");
+  if (overlapping(N_VGetArrayPointer(y)) || ++rollbacks_in_a_row > kMaxRollbacksInARow)
+    throw NumericalError(fmt::format(
+        "integrator 'overdamped': two particles overlap at the step to t = {:g} s (strain {:.5g}) and could not be "
+        "kept apart by retrying the step smaller ({} times); tighten rtol/atol_* (docs/integrators.md)",
+        tn, tn * clock.shear_rate, rollbacks_in_a_row));
+  ++overlap_rollbacks;
+  done.add(mem);  // CVodeReInit zeroes the counters
+  check(CVodeSetInitStep(mem, 0.1 * hu), "CVodeSetInitStep");
+  check(CVodeReInit(mem, tb, y), "CVodeReInit");
+  t = tb;
   return true;
 }
 
@@ -212,6 +247,7 @@ double Overdamped::advance(System& sys) {
   while (t < t_out) {
     const int flag = CVode(m.mem, t_out, m.y, &t, CV_ONE_STEP);
     CVodeGetLastStep(m.mem, &m.last_h);
+    if (flag >= 0 && m.roll_back_overlap(t)) continue;  // the step's events are found again
     if (flag == CV_ROOT_RETURN) {  // a pair crossed an existence gap; a law's event
       if (t < t_out) m.act_on_roots(t);
       else restart_at_output = true;
@@ -284,18 +320,21 @@ void Overdamped::save(const StateArchive::Scope& a) const {
   a.put("counters", std::vector<std::int64_t>{t.nst, t.nfe, t.nni, t.ncfn, t.netf, t.nli, t.npe, m.restarts,
                                               m.overlap_rejections, m.inner_rebuilds, m.hist.separations,
                                               m.hist.formations, m.hist.holds, m.pre ? m.pre->pattern_analyses : 0,
-                                              m.pre ? m.pre->refusals : 0});
+                                              m.pre ? m.pre->refusals : 0, m.overlap_rollbacks});
   impl_->need_init = true;
 }
 void Overdamped::restore(const StateArchive::Scope& a) {
   Impl& m = *impl_;
   m.free_solver();  // a live solver's counters are in the restored ones
-  const auto& c = a.ints("counters", 15);
+  const auto& c = a.ints("counters");
+  if (c.size() != 15 && c.size() != 16)
+    throw IoError(fmt::format("integrator 'overdamped': the checkpoint's counters have {} entries, not 16", c.size()));
   m.done = {c[0], c[1], c[2], c[3], c[4], c[5], c[6]};
   m.restarts = c[7], m.overlap_rejections = c[8], m.inner_rebuilds = c[9];
   m.hist.separations = c[10], m.hist.formations = c[11], m.hist.holds = c[12];
   m.restored_pre_counts = {c[13], c[14]};
   if (m.pre) m.pre->pattern_analyses = c[13], m.pre->refusals = c[14];
+  m.overlap_rollbacks = c.size() > 15 ? c[15] : 0;  // 15 counters: a checkpoint without this count
   m.need_init = true;
 }
 
@@ -314,6 +353,7 @@ void Overdamped::summary(nlohmann::json& j) const {
        {"solver_restarts", m.restarts},
        {"neighbour_rebuilds_within_steps", m.inner_rebuilds},
        {"overlap_rejections", m.overlap_rejections},
+       {"overlap_rollbacks", m.overlap_rollbacks},
        {"bond_separation_events", m.hist.separations},
        {"bond_formation_events", m.hist.formations},
        {"bond_roots_held", m.hist.holds},

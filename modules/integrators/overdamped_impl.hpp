@@ -76,6 +76,9 @@ struct Overdamped::Impl {
     }
   } done;
   long restarts = 0, overlap_rejections = 0, inner_rebuilds = 0;
+  long overlap_rollbacks = 0;  // accepted steps undone for an overlap (roll_back_overlap)
+  int rollbacks_in_a_row = 0;
+  static constexpr int kMaxRollbacksInARow = 20;
   std::pair<long, long> restored_pre_counts{0, 0};  // from a checkpoint: the preconditioner's counters
   std::vector<int> root_dir, roots_found;
 
@@ -105,6 +108,8 @@ struct Overdamped::Impl {
   /// Positions and the history rows of the force evaluation from y. False when two solid spheres
   /// overlap (no pair law is valid there).
   bool unpack(const double* yv);
+  bool overlapping(const double* yv);
+  bool roll_back_overlap(double& t);
   /// Velocities at the unpacked trial state (forces, then the flow's mobility).
   void velocities(double t);
 
