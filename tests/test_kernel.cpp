@@ -3,6 +3,8 @@
 // for byte those of an uninterrupted one.
 #include "shell.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <catch2/catch.hpp>
 
 #include <fcntl.h>
@@ -11,6 +13,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <map>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -75,6 +79,17 @@ TEST_CASE("kernel: bad campaign files are refused at FILE:LINE:COLUMN before any
        "the same case"},
       {"rates-alike", kMaterial + "sizes: [20]\nshear_rates_1_s: [100, 100.00000001]\nrealisations: 4\ncap_strain: 2\n",
        ":3:18:", "the same case"},
+      {"size-one-realisation",
+       kMaterial + "sizes: [20, {n: 30, realisations: 1}]\nshear_rates_1_s: [100]\nrealisations: 4\ncap_strain: 2\n",
+       ":2:35:", "integer >= 2"},
+      {"size-without-n", kMaterial + "sizes: [{realisations: 3}]\nshear_rates_1_s: [100]\nrealisations: 4\ncap_strain: 2\n",
+       ":2:9:", "needs `n:`"},
+      {"size-unknown-key",
+       kMaterial + "sizes: [{n: 20, shear_rates: [5]}]\nshear_rates_1_s: [100]\nrealisations: 4\ncap_strain: 2\n", ":2:17:",
+       "unknown key 'shear_rates'"},
+      {"size-negative-G",
+       kMaterial + "sizes: [{n: 20, shear_rates_1_s: [5, -1]}]\nshear_rates_1_s: [100]\nrealisations: 4\ncap_strain: 2\n",
+       ":2:38:", "positive number"},
   };
   for (const auto& b : bad) {
     INFO(b.name);
@@ -86,6 +101,31 @@ TEST_CASE("kernel: bad campaign files are refused at FILE:LINE:COLUMN before any
     CHECK_THAT(r.out, Contains(b.what));
     CHECK_FALSE(fs::exists(d / "out"));
   }
+}
+
+TEST_CASE("kernel: a size given as a mapping has its own realisations and shear rates", "[kernel]") {
+  const fs::path d = campaign_file("per-size", kMaterial +
+                                                   "sizes: [20, {n: 30, realisations: 2}, {n: 40, shear_rates_1_s: [50, 70, 90]}]\n"
+                                                   "shear_rates_1_s: [100, 200]\nrealisations: 3\ncap_strain: 2\n");
+  const auto r = cli("kernel " + (d / "kernel.yaml").string() + " --dry-run");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  // N = 20: 2 G x 3; N = 30: 2 G x 2; N = 40: 3 G x 3
+  REQUIRE(j["cases"].size() == 6 + 4 + 9);
+  std::map<long long, std::set<double>> g;
+  std::map<long long, int> runs;
+  for (const auto& c : j["cases"]) g[c["N"].get<long long>()].insert(c["G_1_s"].get<double>()), ++runs[c["N"].get<long long>()];
+  CHECK(g[20] == std::set<double>{100, 200});
+  CHECK(g[30] == std::set<double>{100, 200});
+  CHECK(g[40] == std::set<double>{50, 70, 90});
+  CHECK(runs[30] == 4);
+  CHECK(j["points"][1]["realisations"] == 2);
+  CHECK(j["points"][2]["shear_rates_1_s"].size() == 3);
+  // seeds stay distinct over the whole campaign
+  std::set<long long> seeds;
+  for (const auto& c : j["cases"]) seeds.insert(c["seed"].get<long long>());
+  CHECK(seeds.size() == j["cases"].size());
 }
 
 TEST_CASE("kernel: a campaign killed with SIGKILL and resumed writes the same kernel files byte for byte", "[kernel]") {

@@ -69,13 +69,49 @@ void only_keys(const fs::path& file, const YAML::Node& m, const std::vector<std:
                                                            fmt::join(keys, ", ")));
 }
 
+/// A list of shear rates G > 0, or a log-spaced range {from, to, count}.
+std::vector<double> shear_rates(const fs::path& file, const YAML::Node& gs, const std::string& key) {
+  std::vector<double> out;
+  if (gs.IsSequence()) {
+    if (gs.size() == 0) throw ConfigError(where(file, gs), fmt::format("`{}:` needs a non-empty list of shear rates G > 0 (1/s)", key));
+    for (const auto& g : gs) out.push_back(positive_number(file, g, "a shear rate G (1/s)"));
+  } else if (gs.IsMap()) {
+    only_keys(file, gs, {"from", "to", "count"}, key);
+    for (const char* k : {"from", "to", "count"})
+      if (!gs[k]) throw ConfigError(where(file, gs), fmt::format("a range of shear rates needs `{}:` (from, to, count: log-spaced)", k));
+    const double lo = positive_number(file, gs["from"], key + ".from (1/s)");
+    const double hi = positive_number(file, gs["to"], key + ".to (1/s)");
+    const long long n = integer_at_least(file, gs["count"], 2, key + ".count");
+    if (!(hi > lo)) throw ConfigError(where(file, gs["to"]), key + ".to must exceed `from`");
+    for (long long k = 0; k < n; ++k)
+      out.push_back(lo * std::pow(hi / lo, static_cast<double>(k) / static_cast<double>(n - 1)));
+  } else {
+    throw ConfigError(where(file, gs), fmt::format("`{}:` is a list of shear rates or a range {{from, to, count}}", key));
+  }
+  return out;
+}
+
+/// M, the runs per (N, G): at least 2, at most the seeds' stride.
+long long realisations(const fs::path& file, const YAML::Node& n, const std::string& key) {
+  const long long m = integer_at_least(file, n, 2, fmt::format("`{}:` (M, runs per (N, G))", key));
+  if (m > kSeedStride) throw ConfigError(where(file, n), fmt::format("`{}:` is at most {}", key, kSeedStride));
+  return m;
+}
+
 struct Campaign {
   fs::path file;
   std::string description, flow = "free_draining";
   double fn_max = 0.0, ft_max = 0.0, rp = 1e-6, mu = 1e-3, df_target = 2.30, cap_strain = 0.0, cap_time = 0.0;
   std::vector<long long> sizes;
-  std::vector<double> shear_rates;
+  std::vector<double> shear_rates;  ///< the campaign's G, which a size may replace
   long long realisations = 0, seed = 1;
+  /// Per size: its M and its shear rates (the campaign's unless the size's entry gives its own).
+  struct Size {
+    long long n = 0, realisations = 0;
+    std::vector<double> shear_rates;
+    YAML::Node node;
+  };
+  std::vector<Size> per_size;
   int jobs = 0;
   std::vector<batch::Override> sets;
   std::vector<Case> cases;
@@ -113,30 +149,28 @@ Campaign load_campaign(const fs::path& file) {
     if (c.df_target < 1.0 || c.df_target > 3.0)
       throw ConfigError(where(file, root["df_target"]), "df_target must lie in [1, 3], got " + g6(c.df_target));
   }
+  c.shear_rates = shear_rates(file, root["shear_rates_1_s"], "shear_rates_1_s");
+  c.realisations = realisations(file, root["realisations"], "realisations");
+  // A size is N, or {n: N, realisations: M, shear_rates_1_s: ...} with its own M or G (larger
+  // aggregates break at lower G and cost more per run).
   const YAML::Node sz = root["sizes"];
   if (!sz.IsSequence() || sz.size() == 0)
-    throw ConfigError(where(file, sz), "`sizes:` needs a non-empty list of particle counts N");
-  for (const auto& n : sz) c.sizes.push_back(integer_at_least(file, n, 3, "a size N"));
-  const YAML::Node gs = root["shear_rates_1_s"];
-  if (gs.IsSequence()) {
-    if (gs.size() == 0) throw ConfigError(where(file, gs), "`shear_rates_1_s:` needs a non-empty list of shear rates G > 0 (1/s)");
-    for (const auto& g : gs) c.shear_rates.push_back(positive_number(file, g, "a shear rate G (1/s)"));
-  } else if (gs.IsMap()) {
-    only_keys(file, gs, {"from", "to", "count"}, "shear_rates_1_s");
-    for (const char* k : {"from", "to", "count"})
-      if (!gs[k]) throw ConfigError(where(file, gs), fmt::format("a range of shear rates needs `{}:` (from, to, count: log-spaced)", k));
-    const double lo = positive_number(file, gs["from"], "shear_rates_1_s.from (1/s)");
-    const double hi = positive_number(file, gs["to"], "shear_rates_1_s.to (1/s)");
-    const long long n = integer_at_least(file, gs["count"], 2, "shear_rates_1_s.count");
-    if (!(hi > lo)) throw ConfigError(where(file, gs["to"]), "shear_rates_1_s.to must exceed `from`");
-    for (long long k = 0; k < n; ++k)
-      c.shear_rates.push_back(lo * std::pow(hi / lo, static_cast<double>(k) / static_cast<double>(n - 1)));
-  } else {
-    throw ConfigError(where(file, gs), "`shear_rates_1_s:` is a list of shear rates or a range {from, to, count}");
+    throw ConfigError(where(file, sz), "`sizes:` needs a non-empty list of particle counts N, or of {n, realisations, "
+                                       "shear_rates_1_s}");
+  for (const auto& e : sz) {
+    Campaign::Size s{0, c.realisations, c.shear_rates, e};
+    if (e.IsMap()) {
+      only_keys(file, e, {"n", "realisations", "shear_rates_1_s"}, "sizes[]");
+      if (!e["n"]) throw ConfigError(where(file, e), "a size given as a mapping needs `n:` (its particle count N)");
+      s.n = integer_at_least(file, e["n"], 3, "a size N");
+      if (e["realisations"]) s.realisations = realisations(file, e["realisations"], "sizes[].realisations");
+      if (e["shear_rates_1_s"]) s.shear_rates = shear_rates(file, e["shear_rates_1_s"], "sizes[].shear_rates_1_s");
+    } else {
+      s.n = integer_at_least(file, e, 3, "a size N");
+    }
+    c.sizes.push_back(s.n);
+    c.per_size.push_back(std::move(s));
   }
-  c.realisations = integer_at_least(file, root["realisations"], 2, "`realisations:` (M, runs per (N, G))");
-  if (c.realisations > kSeedStride)
-    throw ConfigError(where(file, root["realisations"]), fmt::format("`realisations:` is at most {}", kSeedStride));
   if (root["seed"]) c.seed = integer_at_least(file, root["seed"], 0, "`seed:`");
   if (root["jobs"]) c.jobs = static_cast<int>(integer_at_least(file, root["jobs"], 1, "`jobs:`"));
   if (root["cap_strain"] && root["cap_time_s"])
@@ -148,9 +182,9 @@ Campaign load_campaign(const fs::path& file) {
 
   // Every size at the target Df: the generator's aggregate for the first seed must come within
   // kDfTolerance (small N cannot reach every Df: a triangle's Rg is fixed by its contacts).
-  for (std::size_t k = 0; k < c.sizes.size(); ++k) {
+  for (std::size_t k = 0; k < c.per_size.size(); ++k) {
     generators::FractalOptions o;
-    o.n = static_cast<int>(c.sizes[k]);
+    o.n = static_cast<int>(c.per_size[k].n);
     o.df_target = c.df_target;
     o.seed = static_cast<std::uint64_t>(c.seed);
     double df = std::numeric_limits<double>::quiet_NaN();
@@ -161,26 +195,26 @@ Campaign load_campaign(const fs::path& file) {
     if (!(std::abs(df - c.df_target) <= kDfTolerance))
       throw ConfigError(where(file, sz[k]), fmt::format("the generator cannot build N = {} at Df = {} (it reaches Df = {:.3f}; "
                                                         "allowed: within {} of the target)",
-                                                        c.sizes[k], g6(c.df_target), df, kDfTolerance));
+                                                        c.per_size[k].n, g6(c.df_target), df, kDfTolerance));
   }
 
   // The cases: N slowest, then G, then the realisation; seeds distinct over the whole campaign, and
   // the same for a run whatever M is (a campaign rerun with a larger M keeps its finished runs).
   long long point = 0;
   const std::string f = file.string();
-  for (std::size_t in = 0; in < c.sizes.size(); ++in)
-    for (std::size_t ig = 0; ig < c.shear_rates.size(); ++ig, ++point) {
-      const long long N = c.sizes[in];
-      const double G = c.shear_rates[ig];
+  for (const Campaign::Size& size : c.per_size)
+    for (std::size_t ig = 0; ig < size.shear_rates.size(); ++ig, ++point) {
+      const long long N = size.n;
+      const double G = size.shear_rates[ig];
       // The study block in the ratios (docs/study.md): (Ff/p)max = 120 pi mu G Rp^2.
       const double ffp = 120.0 * std::numbers::pi * c.mu * G * c.rp * c.rp;
       const double strain = c.cap_strain > 0.0 ? c.cap_strain : c.cap_time * G;
-      for (long long r = 0; r < c.realisations; ++r) {
+      for (long long r = 0; r < size.realisations; ++r) {
         const long long seed = c.seed + point * kSeedStride + r;
         Case cs;
         cs.id = batch::sanitize_id(fmt::format("N{}_G{}_r{:03d}", N, g6(G), r));
         for (const auto& o : c.sets) cs.add(o);
-        const SourceMark m = mark_of(f, root["sizes"]);
+        const SourceMark m = mark_of(f, size.node);
         for (const std::string& s :
              {fmt::format("study.ffp_max_N={:.17g}", ffp), fmt::format("study.fn_ratio={:.17g}", c.fn_max / ffp),
               fmt::format("study.ft_ratio={:.17g}", c.ft_max / ffp), fmt::format("particles.radius_m={:.17g}", c.rp),
@@ -205,6 +239,19 @@ Campaign load_campaign(const fs::path& file) {
                                     "that differ within their first 6 significant digits",
                                     cs.id));
   return c;
+}
+
+std::size_t num_points(const Campaign& c) {
+  std::size_t k = 0;
+  for (const auto& s : c.per_size) k += s.shear_rates.size();
+  return k;
+}
+
+/// Per size: N, its M and its shear rates (campaign.json `points`).
+json points_json(const Campaign& c) {
+  json p = json::array();
+  for (const auto& s : c.per_size) p.push_back({{"N", s.n}, {"realisations", s.realisations}, {"shear_rates_1_s", s.shear_rates}});
+  return p;
 }
 
 /// The run config every case starts from (each case sets its own study ratios, size, seed, cap).
@@ -258,6 +305,7 @@ int kernel_command(const BatchArgs& a) {
                          {"sizes", c.sizes},
                          {"shear_rates_1_s", c.shear_rates},
                          {"realisations", c.realisations},
+                         {"points", points_json(c)},
                          {"cap", c.cap_strain > 0.0 ? json{{"strain", c.cap_strain}} : json{{"time_s", c.cap_time}}},
                          {"cases", c.case_list}};
   if (a.dry_run) {
@@ -285,9 +333,9 @@ int kernel_command(const BatchArgs& a) {
   for (std::size_t i = 0; i < n; ++i)
     if (!batch::case_is_done(o, c.cases[i])) todo.push_back(i);
   if (!a.quiet)
-    std::cerr << fmt::format("aggflow kernel: {} runs ({} sizes x {} shear rates x {} realisations), {} already finished, "
+    std::cerr << fmt::format("aggflow kernel: {} runs ({} sizes, {} (N, G) points), {} already finished, "
                              "{} to run with {} at once -> {}\n",
-                             n, c.sizes.size(), c.shear_rates.size(), c.realisations, n - todo.size(), todo.size(), o.jobs,
+                             n, c.sizes.size(), num_points(c), n - todo.size(), todo.size(), o.jobs,
                              out.string());
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t finished = 0;

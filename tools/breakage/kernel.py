@@ -54,42 +54,43 @@ def build(out_dir):
     rp = camp["material"]["radius_m"]
     groups, events = [], []
     broken_at_start = 0
-    for N in camp["sizes"]:
-        for G in camp["shear_rates_1_s"]:
-            rs = [r for r in runs if r["N"] == N and r["G_1_s"] == G]
-            rs_ok = []
-            for r in rs:
-                if r["summary"].get("morphology", {}).get("note"):  # split at its first sample: no exposure
-                    broken_at_start += 1
-                else:
-                    rs_ok.append(r)
-            if not rs_ok:
-                continue
-            strain = np.array([r["summary"]["exposure_strain"] for r in rs_ok], dtype=float)
-            broke = np.array([bool(r["summary"]["broke"]) for r in rs_ok])
-            ex = survival.exponential_rate(strain / G, broke)
-            wb = survival.weibull_shape(strain, broke)
-            km = survival.kaplan_meier(strain, broke)
-            st = rs_ok[0]["summary"].get("study", {})
-            ev = [{"N": N, "fragments": r["summary"]["fragments"]} for r in rs_ok if r["summary"]["broke"]]
-            evs = daughter.events_from_fragments(ev)
-            events.extend(evs)
-            groups.append({
-                "N": N, "v_m3": N * 4.0 / 3.0 * math.pi * rp ** 3,
-                "rg_m": float(np.mean([r["summary"]["generator"]["rg_m"] for r in rs_ok])),
-                "G_1_s": G, "fn_ratio": st.get("fn_ratio"), "ft_ratio": st.get("ft_ratio"),
-                "runs": len(rs_ok), "breakups": ex["events"], "censored": len(rs_ok) - ex["events"],
-                "exposure_s": ex["exposure"], "exposure_strain": float(strain.sum()),
-                "rate_1_s": ex["rate"], "rate_lo_1_s": ex["lo"], "rate_hi_1_s": ex["hi"], "rate_per_strain": ex["rate"] / G,
-                "weibull_shape": wb["shape"] if wb else None, "weibull_shape_lo": wb["lo"] if wb else None,
-                "weibull_shape_hi": wb["hi"] if wb else None,
-                "fragments_per_breakup": float(np.mean([len(s) for _, s in evs])) if evs else None,
-                "erosion_share": float(np.mean([daughter.is_erosion(n, s) for n, s in evs])) if evs else None,
-                "last_bond_modes": {m: sum(1 for r in rs_ok if r["summary"]["broke"]
-                                           and r["summary"]["last_bond"]["mode"] == m)
-                                    for m in ("normal", "tangential", "undetermined")},
-                "kaplan_meier_strain": km,
-            })
+    # the (N, G) points in the campaign's order (a size may have shear rates of its own)
+    points = list(dict.fromkeys((c["N"], c["G_1_s"]) for c in camp["cases"]))
+    for N, G in points:
+        rs = [r for r in runs if r["N"] == N and r["G_1_s"] == G]
+        rs_ok = []
+        for r in rs:
+            if r["summary"].get("morphology", {}).get("note"):  # split at its first sample: no exposure
+                broken_at_start += 1
+            else:
+                rs_ok.append(r)
+        if not rs_ok:
+            continue
+        strain = np.array([r["summary"]["exposure_strain"] for r in rs_ok], dtype=float)
+        broke = np.array([bool(r["summary"]["broke"]) for r in rs_ok])
+        ex = survival.exponential_rate(strain / G, broke)
+        wb = survival.weibull_shape(strain, broke)
+        km = survival.kaplan_meier(strain, broke)
+        st = rs_ok[0]["summary"].get("study", {})
+        ev = [{"N": N, "fragments": r["summary"]["fragments"]} for r in rs_ok if r["summary"]["broke"]]
+        evs = daughter.events_from_fragments(ev)
+        events.extend(evs)
+        groups.append({
+            "N": N, "v_m3": N * 4.0 / 3.0 * math.pi * rp ** 3,
+            "rg_m": float(np.mean([r["summary"]["generator"]["rg_m"] for r in rs_ok])),
+            "G_1_s": G, "fn_ratio": st.get("fn_ratio"), "ft_ratio": st.get("ft_ratio"),
+            "runs": len(rs_ok), "breakups": ex["events"], "censored": len(rs_ok) - ex["events"],
+            "exposure_s": ex["exposure"], "exposure_strain": float(strain.sum()),
+            "rate_1_s": ex["rate"], "rate_lo_1_s": ex["lo"], "rate_hi_1_s": ex["hi"], "rate_per_strain": ex["rate"] / G,
+            "weibull_shape": wb["shape"] if wb else None, "weibull_shape_lo": wb["lo"] if wb else None,
+            "weibull_shape_hi": wb["hi"] if wb else None,
+            "fragments_per_breakup": float(np.mean([len(s) for _, s in evs])) if evs else None,
+            "erosion_share": float(np.mean([daughter.is_erosion(n, s) for n, s in evs])) if evs else None,
+            "last_bond_modes": {m: sum(1 for r in rs_ok if r["summary"]["broke"]
+                                       and r["summary"]["last_bond"]["mode"] == m)
+                                for m in ("normal", "tangential", "undetermined")},
+            "kaplan_meier_strain": km,
+        })
     fit_in = [{"N": g["N"], "G": g["G_1_s"], "events": g["breakups"], "exposure": g["exposure_s"]} for g in groups]
     fitted = {}
     if sum(g["breakups"] for g in groups) > 0 and len(groups) >= 3:
@@ -108,7 +109,7 @@ def build(out_dir):
         "units": {"v_m3": "m^3 (solid volume N 4/3 pi Rp^3)", "rg_m": "m", "G_1_s": "1/s", "rate_1_s": "1/s",
                   "exposure_s": "s", "exposure_strain": "1"},
         "campaign": {k: camp[k] for k in ("description", "material", "fluid", "flow", "df_target", "sizes",
-                                          "shear_rates_1_s", "realisations", "cap")},
+                                          "shear_rates_1_s", "realisations", "points", "cap") if k in camp},
         "runs_finished": len(runs), "runs_missing": missing, "runs_broken_at_start": broken_at_start,
         "groups": groups,
         "fits": {n: (f.as_dict() if isinstance(f, fits.Fit) else {"error": f}) for n, f in fitted.items()},
