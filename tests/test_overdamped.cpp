@@ -382,6 +382,32 @@ TEST_CASE("overdamped: a spring event found beyond the output time is taken up a
   CHECK(r.summary["overdamped"]["springs_lost"].get<long long>() > 50);
 }
 
+TEST_CASE("overdamped: two laws of one kind report their events apart, under their blocks", "[overdamped]") {
+  // Two tangential springs on the reference aggregate: each law's summary keys go under its block in
+  // history_laws; a key both write is not given at the top level (it would hold the last law's).
+  const auto run = [](const std::string& name, bool second) {
+    std::string yaml = reference_aggregate(0.1, 0.5);
+    if (second)
+      yaml = std::regex_replace(yaml, std::regex("  - \\{type: tangential_spring, form: split\\}\n"),
+                                "  - {type: tangential_spring, form: split}\n"
+                                "  - {type: tangential_spring, form: two_spring, cap_mode: reset}\n");
+    auto sim = test::make_sim(yaml, name);
+    return sim->run().summary["overdamped"];
+  };
+  const auto one = run("od-one-law", false);
+  REQUIRE(one["history_laws"].size() == 1);
+  CHECK(one["history_laws"][0]["block"] == "interactions[2]");
+  CHECK(one.contains("slip_time_s"));
+  const auto two = run("od-two-laws", true);
+  INFO(two.dump(1));
+  REQUIRE(two["history_laws"].size() == 2);
+  CHECK(two["history_laws"][0]["block"] == "interactions[2]");
+  CHECK(two["history_laws"][1]["block"] == "interactions[3]");
+  CHECK(two["history_laws"][1].contains("spring_resets"));
+  CHECK(two["history_laws"][0].contains("slip_time_s"));
+  CHECK_FALSE(two.contains("slip_time_s"));
+}
+
 TEST_CASE("overdamped: an accepted step that puts two spheres inside each other is undone and retried smaller",
           "[overdamped][.long]") {
   // Aggregate 3 at (F*n, F*t) = (100, 1), (Ff/p)max = 1e-11 N, the default two_spring law, as the

@@ -16,12 +16,14 @@ void HistoryState::bind(const std::vector<InteractionModel*>& models, const Hist
                         double velocity_scale) {
   laws_.clear();
   ns_ = ns;
-  for (auto* m : models) {
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    InteractionModel* m = models[k];
     if (m->history_width() == 0) continue;
     HistoryDynamics* form = continuous_history(*m);
     if (!form) continue;  // refused at set-up by the kernel (check_history_forms)
     Law& law = laws_.emplace_back();
     law.form = form;
+    law.block = "interactions[" + std::to_string(k) + "]";
     form->set_scales(scales);
     law.width = form->width();
     law.roots = form->roots_per_slot();

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -41,6 +42,7 @@ class HistoryState {
     std::size_t width = 0, cap = 0, y0 = 0;     ///< doubles per slot, slots, first row in y
     std::size_t roots = 0, g0 = 0;               ///< the law's roots per slot, first root of its slots
     double gap = 0.0, margin = 0.0;              ///< existence gap; pairs within gap + margin get a slot, m
+    std::string block;                           ///< the law's config block, interactions[k]
     std::unordered_map<std::uint64_t, std::uint32_t> slot_of;
     std::vector<std::uint32_t> pair_slot;  ///< slot of each pair of the neighbour list
     std::vector<std::uint64_t> slot_pair;  ///< pair (key) of each slot; kNoPair: free

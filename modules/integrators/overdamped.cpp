@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
+#include <map>
 
 namespace aggflow::modules {
 
@@ -361,13 +362,24 @@ void Overdamped::summary(nlohmann::json& j) const {
        {"preconditioner_refusals", m.pre ? m.pre->refusals : 0},
        {"spring_slots", m.hist.slots()},
        {"last_internal_step_s", m.last_h}};
-  // what the state carries of each law's history, and the law's events and relaxation time
+  // What the state carries of each law's history, and each law's events and relaxation time under
+  // its block (two laws of one kind write the same keys); a key that one law alone writes is given
+  // at the top level as well.
   auto& vars = o["history_variables"] = nlohmann::json::array();
+  auto& per_law = o["history_laws"] = nlohmann::json::array();
+  std::map<std::string, int> writers;
   for (const auto& law : m.hist.laws()) {
     auto& v = vars.emplace_back(nlohmann::json::array());
     for (const auto& var : law.form->variables()) v.push_back(var.name + " (" + var.unit + ")");
-    law.form->summary(o);
+    nlohmann::json lj = nlohmann::json::object();
+    law.form->summary(lj);
+    for (const auto& [k, value] : lj.items()) ++writers[k];
+    lj["block"] = law.block;
+    per_law.push_back(std::move(lj));
   }
+  for (const auto& lj : per_law)
+    for (const auto& [k, value] : lj.items())
+      if (k != "block" && writers[k] == 1) o[k] = value;
 }
 
 }  // namespace aggflow::modules
