@@ -1,5 +1,6 @@
 #include "modules/interactions/tangential_spring.hpp"
 
+#include "modules/capabilities/param_roles.hpp"
 #include "modules/interactions/tangential_spring_history.hpp"
 
 #include "aggflow/error.hpp"
@@ -11,11 +12,11 @@ namespace aggflow::modules {
 void TangentialSpring::declare(ParamDecl& d) {
   d.real("k_t", 2.5e-4, "N/m", "tangential spring constant k_t of the sliding and bending springs")
       .positive()
-      .role("tangential_stiffness");
+      .role(roles::kTangentialStiffness);
   d.real("d_max_rel", 0.02, "1",
          "critical elongation d_max as a fraction of the particle diameter; (Ft)max = k_t d_max")
       .positive()
-      .role("critical_elongation_rel");
+      .role(roles::kCriticalElongationRel);
   d.real("bond_gap_m", 1.0e-9, "m",
          "a spring is created when the surface gap falls below this and removed when it rises above it")
       .positive();
@@ -29,7 +30,7 @@ void TangentialSpring::declare(ParamDecl& d) {
            "or split (a sliding spring k_t and a bending spring k_t, each capped at d_max, so the tangential force "
            "never exceeds k_t d_max; for comparison); docs/interactions.md §4.6")
       .choices({"split", "two_spring"})
-      .role("tangential_form");
+      .role(roles::kTangentialForm);
   d.string("signs", "conserving",
            "conserving (restoring loads that balance momentum and angular momentum) or printed (the study's eqs. "
            "12-13 read as the loads on j: anti-restoring and not conserving, for comparison only; needs form "

@@ -3,10 +3,12 @@
 //   gamma-dot = (Ff/p)max / (120 pi mu Rp^2)             (docs/study.md)
 //   A_H       = F*n (Ff/p)max / ((Fn)max per unit A_H)   (every cohesive law is linear in A_H)
 //   k_t       = F*t (Ff/p)max / d_max                    ((Ft)max = k_t d_max)
-// The tangential model is the interaction that declares a parameter with the role
-// "tangential_stiffness" (and "critical_elongation_rel" for d_max as a fraction of the diameter; a
-// string parameter with the role "tangential_form" says whether a bond is the study's two springs).
+// The tangential model is the interaction that declares a parameter with the role of k_t (and that
+// of d_max as a fraction of the diameter; a string parameter with the form's role says whether a
+// bond is the study's two springs): modules/capabilities/param_roles.hpp.
 #include "modules/study/study_block.hpp"
+
+#include "modules/capabilities/param_roles.hpp"
 
 #include "aggflow/config.hpp"
 #include "aggflow/error.hpp"
@@ -31,9 +33,9 @@ TangentialModel tangential_model(const RunConfig& cfg, const Registries& reg) {
   for (std::size_t k = 0; k < cfg.interactions.size(); ++k) {
     const auto* info = reg.interactions.find(cfg.interactions[k].type);
     if (!info) continue;
-    const auto* ks = info->params.with_role("tangential_stiffness");
-    const auto* ds = info->params.with_role("critical_elongation_rel");
-    const auto* fs = info->params.with_role("tangential_form");
+    const auto* ks = info->params.with_role(roles::kTangentialStiffness);
+    const auto* ds = info->params.with_role(roles::kCriticalElongationRel);
+    const auto* fs = info->params.with_role(roles::kTangentialForm);
     if (ks && ds) return {k, ks->name, ds->name, fs ? fs->name : std::string()};
   }
   return {};
