@@ -16,7 +16,7 @@ import numpy as np
 from scipy import integrate
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
-from breakage import daughter, fits, kernel, pbe, survival  # noqa: E402
+from breakage import daughter, figures, fits, kernel, pbe, survival  # noqa: E402
 
 
 def censored_exponential(rng, rate, n, cap):
@@ -265,6 +265,11 @@ class KernelFiles(unittest.TestCase):
             self.assertTrue(np.all(r["flocs_per_initial"][0] <= r["flocs_per_initial"][2]))
             # particles are conserved in every draw and at every time, to round-off
             self.assertLess(r["particles"], 1e-10)
+            # the figures, from kernel.json alone
+            with open(os.path.join(d, "kernel.json")) as f:
+                paths = figures.write(json.load(f), d)
+            for p in paths:
+                self.assertGreater(os.path.getsize(p), 10000, p)
 
 
 if __name__ == "__main__":
