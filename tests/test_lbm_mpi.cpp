@@ -272,3 +272,70 @@ TEST_CASE("lbm_ibm under mpirun: a run stopped on 2 ranks resumes on 2 to one ra
   CHECK_FALSE(fs::exists(out / "checkpoint.h5"));
   CHECK_FALSE(fs::exists(out / "checkpoint.rank-1.h5"));
 }
+
+TEST_CASE("lbm_ibm under mpirun: particles carried across slab faces keep one rank's forces, bit for bit, on 2 and 4 ranks",
+          "[ibm][mpi]") {
+  if (!mpirun_usable()) return;
+  const fs::path d = aggflow::test::unique_temp_dir("lbm-ibm-mpi-crossing");
+  // Three spheres (Rp = 2 dx) in a periodic 16^3 box, carried along y by a body force on the fluid
+  // (about 3.6 dx in 300 lattice steps). Slab faces at y = 0 (2 ranks), y = -2, 0, 2 um (4 ranks) and
+  // y = -3, 0, 0.5 um with rows [2, 6, 1, 7] (a slab of one row: stencils reach two ranks away);
+  // sphere 0 starts below y = 0, sphere 1 below 0.5 and 2 um, sphere 2 near the periodic face at 4 um.
+  // Two forcing passes and two DEM steps per lattice step: every exchange and the hand-back run.
+  {
+    std::ofstream csv(d / "spheres.csv");
+    csv << "x,y,z\n-2.0e-6,-0.8e-6,-1.5e-6\n1.5e-6,0.3e-6,1.0e-6\n-0.5e-6,2.6e-6,2.2e-6\n";
+    std::ofstream cfg(d / "crossing.yaml");
+    cfg << "description: spheres carried across the slab faces\n"
+           "particles: {radius_m: 1.0e-6}\n"
+           "fluid: {viscosity_Pa_s: 1.0e-3, density_kg_m3: 1000, shear_rate_1_s: 265.259}\n"
+           "aggregate: {type: from_file, path: spheres.csv, center: false}\n"
+           "flow: {type: lbm_ibm, nx: 16, ny: 16, nz: 16, resolution: 2, tau: 1.0, boundary: periodic, initial: rest,\n"
+           "       body_force_N_m3: [0, 2.304e7, 0], forcing_iterations: 2}\n"
+           "interactions: []\n"
+           "integrator: {type: semi_implicit}\n"
+           "run: {threads: 1, dt_s: 2.0833333333333333e-08, duration_s: 1.25e-05, sample_interval_strain: 0.0003}\n";
+  }
+  const std::string args = (d / "crossing.yaml").string();
+  run_on(1, args, d / "1");
+  const auto one = summary(d / "1");
+  REQUIRE(one["status"] == "completed");
+  const auto y = dataset(d / "1" / "trajectory.h5", "particles/aggregate/position/value");
+  REQUIRE(y.size() >= 2 * 9);
+  const std::size_t last = y.size() - 9;
+  INFO("y from " << y[1] << ", " << y[4] << ", " << y[7] << " to " << y[last + 1] << ", " << y[last + 4] << ", "
+                 << y[last + 7]);
+  // positions in nm
+  CHECK(y[1] < 0.0);  // crosses y = 0
+  CHECK(y[last + 1] > 0.0);
+  CHECK(y[4] < 500.0);  // crosses y = 0.5 um and 2 um
+  CHECK(y[last + 4] > 2000.0);
+  CHECK(y[last + 7] > 4000.0);  // crosses the periodic face
+  const auto& ref = one["ibm"]["particles"];
+  REQUIRE(ref.size() == 3);
+  for (const auto& [k, rows] : {std::pair{2, std::string()}, std::pair{4, std::string()},
+                                std::pair{4, std::string(" --set flow.slab_rows=[2,6,1,7]")}}) {
+    INFO(k << " ranks" << rows);
+    const fs::path out = d / (std::to_string(k) + (rows.empty() ? "" : "-uneven"));
+    run_on(k, args + rows, out);
+    const auto s = summary(out);
+    CHECK(slurp(d / "1" / "timeseries.csv") == slurp(out / "timeseries.csv"));
+    CHECK(y == dataset(out / "trajectory.h5", "particles/aggregate/position/value"));
+    CHECK(dataset(d / "1" / "trajectory.h5", "particles/aggregate/velocity/value") ==
+          dataset(out / "trajectory.h5", "particles/aggregate/velocity/value"));
+    for (std::size_t p = 0; p < 3; ++p) {
+      INFO("particle " << p);
+      CHECK(s["ibm"]["particles"][p]["force_N"] == ref[p]["force_N"]);
+      CHECK(s["ibm"]["particles"][p]["torque_N_m"] == ref[p]["torque_N_m"]);
+    }
+    CHECK(s["ibm"]["max_marker_slip_lattice"] == one["ibm"]["max_marker_slip_lattice"]);
+    // each rank works on its own markers only: fewer than all, together at least all
+    const double total = one["ibm"]["markers_total"].get<double>();
+    double sum = 0;
+    for (const auto& m : s["ibm"]["mpi"]["markers_mean"]) {
+      CHECK(m.get<double>() < total);
+      sum += m.get<double>();
+    }
+    CHECK(sum >= total);
+  }
+}

@@ -62,6 +62,8 @@ class LbmFlow final : public FlowModel {
   /// set in setup when field_interval > 0).
   const Region& output_region() const { return field_region_; }
   nlohmann::json validation_result() const;
+  /// The rows along y each rank holds (rank order), when the lattice is split; else empty.
+  const std::vector<int>& slab_rows() const { return slab_rows_; }
 
  private:
   /// The rows of each rank when the run has several (setup), else nothing.

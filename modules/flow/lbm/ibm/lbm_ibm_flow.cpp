@@ -9,8 +9,11 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 namespace aggflow::lbm::ibm {
@@ -18,6 +21,12 @@ namespace aggflow::lbm::ibm {
 namespace {
 using Clk = std::chrono::steady_clock;
 double secs(Clk::time_point a, Clk::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+/// CPU seconds of this process (all its threads): the IBM's own work, not inflated when ranks share cores.
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 }  // namespace
 
 void LbmIbmFlow::declare(ParamDecl& d) {
@@ -151,17 +160,26 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                hydrodynamic_offset_dx(units.tau));
   shells_ = particle_shells(r_lat_, p_.real("marker_spacing"), retraction_,
                             static_cast<int>(p_.integer("inner_layers")), p_.str("marker_distribution"));
+  // One particle's markers; the markers of particle p are p's copy of them, global marker p * M + t.
+  template_.clear();
+  template_extent_y_ = 0;
+  area_centroid_.setZero();
+  for (const auto& shell : shells_)
+    for (const auto& offset : shell.offsets) {
+      template_.push_back({shell.area, offset});
+      template_extent_y_ = std::max(template_extent_y_, std::abs(offset.y()));
+      area_centroid_ += shell.area * offset;  // the sum hand_back_owed_momentum divides by sum A_M
+    }
+  particles_ = s.size();
   markers_.clear();
-  for (std::size_t i = 0; i < s.size(); ++i)
-    for (const auto& shell : shells_)
-      for (const auto& offset : shell.offsets) {
-        Marker m;
-        m.particle = static_cast<int>(i);
-        m.area = shell.area;
-        m.offset = offset;
-        markers_.push_back(m);
-      }
   stencils_.clear();
+  // Split over ranks: which rank holds each lattice row (the markers' owners and peers follow from it).
+  row_rank_.clear();
+  if (domain_.split) {
+    const auto& rows = lbm_->slab_rows();
+    for (std::size_t r = 0; r < rows.size(); ++r) row_rank_.insert(row_rank_.end(), rows[r], static_cast<int>(r));
+    if (static_cast<int>(row_rank_.size()) != grid.ny) throw Error("lbm_ibm: the slab rows do not cover the lattice");
+  }
   held_.assign(s.size(), HeldForce{});
   owed_momentum_.assign(s.size(), Eigen::Vector3d::Zero());
   owed_angular_momentum_.assign(s.size(), Eigen::Vector3d::Zero());
@@ -188,7 +206,7 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
   if (log_)
     log_->info("lbm_ibm: Rp = {:.3g} dx, {} marker shells ({} markers per particle, outer A_M = {:.3g} dx^2), "
                "lattice_speedup {}, lattice Re_p = {:.3g}, {} DEM steps per lattice step",
-               r_lat_, shells_.size(), s.empty() ? 0 : markers_.size() / s.size(), shells_[0].area, speedup_, re_p,
+               r_lat_, shells_.size(), template_.size(), shells_[0].area, speedup_, re_p,
                units.substeps);
 }
 
@@ -209,21 +227,99 @@ void LbmIbmFlow::couple(const ParticleState& s) {
   have_held_ = true;
 }
 
-/// The stencil of every marker at its particle's current position.
+int LbmIbmFlow::rank_of_row(double y) const {
+  if (row_rank_.empty()) return 0;
+  return row_rank_[wrap(static_cast<int>(std::lround(y)), domain_.grid.ny)];
+}
+
+/// The markers this rank works on, in global marker order, with their stencils at the particles'
+/// current positions: those with a stencil row in this rank's slab (it interpolates and spreads them)
+/// and all markers of the particles it owns (it sums their reactions). Ownership is a function of the
+/// replicated positions, so a particle that crosses a slab face moves to its new owner with no message.
+/// Particles whose markers cannot reach the slab are skipped whole: O(N + markers near the slab).
 void LbmIbmFlow::place_markers(const ParticleState& s) {
   const Grid& g = domain_.grid;
   const double dx = lbm_->units().dx;
+  const bool split = domain_.split;
+  const int me = lbm_->solver().comm().rank();
+  const std::size_t np = s.size(), nt = template_.size();
   // lattice coordinates of the particle centres (node k at k, the domain centred on the origin)
-  std::vector<Eigen::Vector3d> centre(s.size());
-  for (std::size_t p = 0; p < s.size(); ++p)
+  std::vector<Eigen::Vector3d> centre(np);
+  for (std::size_t p = 0; p < np; ++p)
     centre[p] = s.x[p] / dx + Eigen::Vector3d(0.5 * g.nx - 0.5, 0.5 * g.ny - 0.5, 0.5 * g.nz - 0.5);
-  stencils_.resize(markers_.size());
-  weight_sums_.resize(markers_.size());
-  const long long n = static_cast<long long>(markers_.size());
+  auto mine = [&](int y) { return row_rank_[wrap(y, g.ny)] == me; };
+  owner_.assign(np, 0);
+  std::vector<int> candidates;
+  for (std::size_t p = 0; p < np; ++p) {
+    owner_[p] = rank_of_row(centre[p].y());
+    bool take = !split || owner_[p] == me;
+    if (!take) {
+      // every stencil row of p's markers lies within its markers' y-extent plus 1.5 rows
+      const int lo = static_cast<int>(std::floor(centre[p].y() - template_extent_y_ - 1.5));
+      const int hi = static_cast<int>(std::ceil(centre[p].y() + template_extent_y_ + 1.5));
+      take = hi - lo + 1 >= g.ny;
+      for (int y = lo; !take && y <= hi; ++y) take = mine(y);
+    }
+    if (take) candidates.push_back(static_cast<int>(p));
+  }
+  std::vector<MarkerStencil> st(candidates.size() * nt);
+  std::vector<char> keep(st.size());
+  const long long n = static_cast<long long>(st.size());
 #pragma omp parallel for schedule(static) num_threads(threads())
   for (long long k = 0; k < n; ++k) {
-    stencils_[k] = stencil_at(centre[markers_[k].particle] + markers_[k].offset);
+    const int p = candidates[static_cast<std::size_t>(k) / nt];
+    st[k] = stencil_at(centre[p] + template_[static_cast<std::size_t>(k) % nt].offset);
+    keep[k] = !split || owner_[p] == me || mine(st[k].y.first) || mine(st[k].y.first + 1) || mine(st[k].y.first + 2);
+  }
+  markers_.clear();
+  stencils_.clear();
+  first_marker_.assign(np + 1, 0);
+  for (std::size_t c = 0, k = 0; c < candidates.size(); ++c) {
+    const int p = candidates[c];
+    for (std::size_t t = 0; t < nt; ++t, ++k) {
+      if (!keep[k]) continue;
+      Marker m;
+      m.particle = p;
+      m.area = template_[t].area;
+      m.offset = template_[t].offset;
+      markers_.push_back(m);
+      stencils_.push_back(st[k]);
+    }
+    first_marker_[p + 1] = static_cast<int>(markers_.size());
+  }
+  for (std::size_t p = 1; p <= np; ++p) first_marker_[p] = std::max(first_marker_[p], first_marker_[p - 1]);
+  weight_sums_.resize(markers_.size());
+  for (std::size_t k = 0; k < markers_.size(); ++k)
     weight_sums_[k] = weight_sum(stencils_[k], domain_);  // every interpolation of this step divides by it
+  local_markers_sum_ += static_cast<double>(markers_.size());
+  ++placements_;
+  if (!split) return;
+  // The ranks each marker's row sums go to: the ranks holding its stencil rows send their partial
+  // sums to each other and to the particle's owner. Both sides list the markers in global order.
+  peers_.clear();
+  std::vector<int> peer_of(static_cast<std::size_t>(lbm_->solver().comm().size()), -1);
+  auto peer = [&](int q) -> Peer& {
+    if (peer_of[q] < 0) {
+      peer_of[q] = static_cast<int>(peers_.size());
+      peers_.push_back(Peer{q, {}, {}, {}, {}});
+    }
+    return peers_[peer_of[q]];
+  };
+  for (std::size_t k = 0; k < markers_.size(); ++k) {
+    int held[4];
+    int nh = 0;
+    for (int b = 0; b < 3; ++b) {
+      const int q = row_rank_[wrap(stencils_[k].y.first + b, g.ny)];
+      if (std::find(held, held + nh, q) == held + nh) held[nh++] = q;
+    }
+    const bool holds = std::find(held, held + nh, me) != held + nh;
+    for (int i = 0; i < nh; ++i)
+      if (held[i] != me) peer(held[i]).receive.push_back(static_cast<int>(k));
+    if (!holds) continue;
+    const int owner = owner_[markers_[k].particle];
+    if (std::find(held, held + nh, owner) == held + nh) held[nh++] = owner;
+    for (int i = 0; i < nh; ++i)
+      if (held[i] != me) peer(held[i]).send.push_back(static_cast<int>(k));
   }
 }
 
@@ -242,7 +338,7 @@ void LbmIbmFlow::interpolate() {
     const RowSums<4> r = node_moments_.interpolate_rows(stencils_[k], domain_);
     std::copy(&r.v[0][0], &r.v[0][0] + 12, rows_.data() + 12 * k);
   }
-  sum_over_ranks(rows_);
+  exchange_rows(rows_, 4);
 #pragma omp parallel for schedule(static) num_threads(threads())
   for (long long k = 0; k < n; ++k) {
     Marker& m = markers_[k];
@@ -254,9 +350,68 @@ void LbmIbmFlow::interpolate() {
   }
 }
 
-void LbmIbmFlow::sum_over_ranks(std::vector<double>& v) const {
-  // Each entry is one stencil row's sum, non-zero on the one rank that holds the row: the sum is exact.
-  if (domain_.split) lbm_->solver().comm().sum(v.data(), v.size());
+void LbmIbmFlow::exchange_rows(std::vector<double>& rows, int k) {
+  if (!domain_.split) return;
+  const Communicator& comm = lbm_->solver().comm();
+  const std::size_t w = 3 * static_cast<std::size_t>(k);
+  std::vector<Communicator::Message> sends, receives;
+  const int tag = 200 + k;
+  for (Peer& pr : peers_) {
+    pr.send_buffer.resize(pr.send.size() * w);
+    for (std::size_t i = 0; i < pr.send.size(); ++i)
+      std::copy_n(rows.data() + w * pr.send[i], w, pr.send_buffer.data() + w * i);
+    pr.receive_buffer.resize(pr.receive.size() * w);
+    if (!pr.send.empty())
+      sends.push_back({pr.rank, tag, pr.send_buffer.data(), pr.send_buffer.size() * sizeof(double)});
+    if (!pr.receive.empty())
+      receives.push_back({pr.rank, tag, pr.receive_buffer.data(), pr.receive_buffer.size() * sizeof(double)});
+    sent_values_sum_ += static_cast<double>(pr.send_buffer.size());
+  }
+  ++exchanges_;
+  const double wait0 = comm.exchange_seconds(), cpu0 = cpu_now();
+  comm.start_exchange(sends, receives);
+  comm.finish_exchange();
+  t_ibm_wait_ += comm.exchange_seconds() - wait0;
+  t_ibm_comm_cpu_ += cpu_now() - cpu0;
+  // Each row has one holder: its sum is copied, not added, so every rank has one rank's value exactly.
+  const int ny = domain_.grid.ny;
+  for (const Peer& pr : peers_)
+    for (std::size_t i = 0; i < pr.receive.size(); ++i) {
+      const int m = pr.receive[i];
+      for (int b = 0; b < 3; ++b)
+        if (row_rank_[wrap(stencils_[m].y.first + b, ny)] == pr.rank)
+          std::copy_n(pr.receive_buffer.data() + w * i + k * b, k, rows.data() + w * m + k * b);
+    }
+}
+
+void LbmIbmFlow::sum_particle_arrays(std::vector<double>& v) {
+  if (!domain_.split) return;
+  const double cpu0 = cpu_now();
+  lbm_->solver().comm().sum(v.data(), v.size());
+  t_ibm_comm_cpu_ += cpu_now() - cpu0;
+}
+
+void LbmIbmFlow::particle_reactions(std::vector<Eigen::Vector3d>& force, std::vector<Eigen::Vector3d>* torque) {
+  const std::size_t np = held_.size();
+  const int me = lbm_->solver().comm().rank();
+  force.assign(np, Eigen::Vector3d::Zero());
+  if (torque) torque->assign(np, Eigen::Vector3d::Zero());
+  // the owner sums over all of its particle's markers, in global marker order
+  for (const auto& m : markers_) {
+    if (owner_[m.particle] != me) continue;
+    force[m.particle] -= m.force;
+    if (torque) (*torque)[m.particle] -= m.offset.cross(m.force);
+  }
+  if (!domain_.split) return;
+  std::vector<double> v(6 * np);
+  for (std::size_t p = 0; p < np; ++p)
+    for (int a = 0; a < 3; ++a) v[6 * p + a] = force[p][a], v[6 * p + 3 + a] = torque ? (*torque)[p][a] : 0.0;
+  sum_particle_arrays(v);
+  for (std::size_t p = 0; p < np; ++p)
+    for (int a = 0; a < 3; ++a) {
+      force[p][a] = v[6 * p + a];
+      if (torque) (*torque)[p][a] = v[6 * p + 3 + a];
+    }
 }
 
 /// The force field at every marker (over every rank's rows).
@@ -268,7 +423,7 @@ std::vector<Eigen::Vector3d> LbmIbmFlow::field_at_markers(const double* field) {
     const RowSums<3> r = interpolate_field_rows(stencils_[k], domain_, field);
     std::copy(&r.v[0][0], &r.v[0][0] + 9, rows_.data() + 9 * k);
   }
-  sum_over_ranks(rows_);
+  exchange_rows(rows_, 3);
   std::vector<Eigen::Vector3d> f(markers_.size());
 #pragma omp parallel for schedule(static) num_threads(threads())
   for (long long k = 0; k < n; ++k) {
@@ -299,7 +454,9 @@ void LbmIbmFlow::linear_reaction() {
   const UnitMap& units = lbm_->units();
   const double beta_to_si = units.rho * units.dx * units.dx * units.dx / units.dt;  // lattice beta -> kg/s
   coupling_.assign(held_.size(), ParticleCoupling{});
-  for (const auto& m : markers_) {
+  const int me = lbm_->solver().comm().rank();
+  for (const auto& m : markers_) {  // the owner sums over all of its particle's markers, in global order
+    if (owner_[m.particle] != me) continue;
     ParticleCoupling& pc = coupling_[m.particle];
     pc.force_at_rest += 2.0 * m.area * m.j;
     pc.torque_at_rest += m.offset.cross(2.0 * m.area * m.j);
@@ -307,6 +464,23 @@ void LbmIbmFlow::linear_reaction() {
     pc.beta_rot_lat -= 2.0 * m.area * m.rho * (2.0 / 3.0) * m.offset.squaredNorm();
     pc.area += m.area;
     pc.area_r2 += m.area * m.offset.squaredNorm();
+  }
+  if (domain_.split) {  // zeros on the other ranks: the sum is the owner's value on every rank
+    constexpr std::size_t w = 10;
+    std::vector<double> v(w * coupling_.size());
+    for (std::size_t p = 0; p < coupling_.size(); ++p) {
+      const ParticleCoupling& pc = coupling_[p];
+      double* q = v.data() + w * p;
+      for (int a = 0; a < 3; ++a) q[a] = pc.force_at_rest[a], q[3 + a] = pc.torque_at_rest[a];
+      q[6] = pc.beta_lat, q[7] = pc.beta_rot_lat, q[8] = pc.area, q[9] = pc.area_r2;
+    }
+    sum_particle_arrays(v);
+    for (std::size_t p = 0; p < coupling_.size(); ++p) {
+      ParticleCoupling& pc = coupling_[p];
+      const double* q = v.data() + w * p;
+      for (int a = 0; a < 3; ++a) pc.force_at_rest[a] = q[a], pc.torque_at_rest[a] = q[3 + a];
+      pc.beta_lat = q[6], pc.beta_rot_lat = q[7], pc.area = q[8], pc.area_r2 = q[9];
+    }
   }
   for (auto& pc : coupling_) {
     pc.beta = pc.beta_lat * beta_to_si;
@@ -360,7 +534,8 @@ void LbmIbmFlow::marker_forces() {
   }
 }
 
-/// F_M into the force field (serial: the stencils of neighbouring markers overlap).
+/// F_M into the force field (serial: the stencils of neighbouring markers overlap), into this rank's
+/// rows, in global marker order: every node sums its markers in one rank's order.
 void LbmIbmFlow::spread_forces(double* field) const {
   for (std::size_t k = 0; k < markers_.size(); ++k) spread(stencils_[k], domain_, markers_[k].force, field);
 }
@@ -386,13 +561,18 @@ void LbmIbmFlow::extra_forcing_passes(double* field) {
 
 /// The largest slip |u_fluid - u_M| left after the last pass (summary), every 50 lattice steps.
 void LbmIbmFlow::sample_marker_slip(const double* field) {
-  if (markers_.empty() || lattice_steps_ % 50 != 0) return;
+  if (particles_ * template_.size() == 0 || lattice_steps_ % 50 != 0) return;  // the same on every rank
   max_marker_slip_ = 0;
   const std::vector<Eigen::Vector3d> f = field_at_markers(field);
   for (std::size_t k = 0; k < markers_.size(); ++k) {
     const Marker& m = markers_[k];
     const Eigen::Vector3d u_fluid = (m.j + 0.5 * f[k]) / m.rho;
     max_marker_slip_ = std::max(max_marker_slip_, (u_fluid - m.velocity).norm());
+  }
+  if (domain_.split) {
+    const double cpu0 = cpu_now();
+    lbm_->solver().comm().max(&max_marker_slip_, 1);
+    t_ibm_comm_cpu_ += cpu_now() - cpu0;
   }
 }
 
@@ -402,11 +582,8 @@ void LbmIbmFlow::reactions(const ParticleState& s) {
   const UnitMap& units = lbm_->units();
   const double force_to_si = units.force_to_si(1.0);
   const std::size_t np = held_.size();
-  std::vector<Eigen::Vector3d> force(np, Eigen::Vector3d::Zero()), torque(np, Eigen::Vector3d::Zero());
-  for (const auto& m : markers_) {
-    force[m.particle] -= m.force;
-    torque[m.particle] -= m.offset.cross(m.force);
-  }
+  std::vector<Eigen::Vector3d> force, torque;
+  particle_reactions(force, &torque);
   for (std::size_t p = 0; p < np; ++p) {
     const ParticleCoupling& pc = coupling_[p];
     HeldForce& h = held_[p];
@@ -466,13 +643,9 @@ void LbmIbmFlow::hand_back_owed_momentum(const ParticleState& s, double* field) 
     owed_angular_momentum_[p] *= 1.0 - hand_back_fraction_;
     if (momentum.squaredNorm() == 0.0 && angular.squaredNorm() == 0.0) continue;
     const ParticleCoupling& pc = coupling_[p];
-    Eigen::Vector3d area_centroid = Eigen::Vector3d::Zero();
-    for (const auto& m : markers_)
-      if (m.particle == static_cast<int>(p)) area_centroid += m.area * m.offset;
-    area_centroid /= pc.area;
-    for (std::size_t k = 0; k < markers_.size(); ++k) {
+    const Eigen::Vector3d area_centroid = area_centroid_ / pc.area;
+    for (int k = first_marker_[p]; k < first_marker_[p + 1]; ++k) {  // this rank's markers of p
       const Marker& m = markers_[k];
-      if (m.particle != static_cast<int>(p)) continue;
       const Eigen::Vector3d f =
           -momentum * (m.area / pc.area) - (1.5 * m.area / pc.area_r2) * angular.cross(m.offset - area_centroid);
       spread(stencils_[k], domain_, f, field);
@@ -514,8 +687,10 @@ void LbmIbmFlow::warm_up(const ParticleState& s) {
     spread_forces(field);
     extra_forcing_passes(field);
     if (k == sample_at || k + 1 == warmup_steps_) {
+      std::vector<Eigen::Vector3d> reaction;
+      particle_reactions(reaction, nullptr);
       Eigen::VectorXd f = Eigen::VectorXd::Zero(sampled.size());
-      for (const auto& m : markers_) f.segment<3>(3 * m.particle) -= m.force;
+      for (std::size_t p = 0; p < reaction.size(); ++p) f.segment<3>(3 * static_cast<Eigen::Index>(p)) = reaction[p];
       if (k + 1 == warmup_steps_) warmup_force_change_ = (f - sampled).norm() / std::max(f.norm(), 1e-300);
       sampled = f;
     }
@@ -548,7 +723,9 @@ void LbmIbmFlow::begin_step(const ParticleState& s, const Clock& c) {
   const bool lattice_step = lbm_->lattice_step_due();
   if (lattice_step) {
     if (lattice_steps_ == 0 && warmup_steps_ > 0) warm_up(s);
+    const double cpu0 = cpu_now(), comm0 = t_ibm_comm_cpu_;
     couple(s);
+    t_ibm_cpu_ += cpu_now() - cpu0 - (t_ibm_comm_cpu_ - comm0);
     ++lattice_steps_;
   }
   const auto t_mid = Clk::now();
@@ -612,10 +789,6 @@ void LbmIbmFlow::save(const StateArchive::Scope& a) const {
   a.put("warmup", std::vector<double>{warmup_force_change_, warmup_shielding_});  // the summary's, after a resume
   // wall clock: kept for the summary's cost split, not part of the physics
   a.put("timing", std::vector<double>{t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
-  std::vector<double> force(3 * markers_.size());
-  for (std::size_t k = 0; k < markers_.size(); ++k)
-    for (int d = 0; d < 3; ++d) force[3 * k + d] = markers_[k].force[d];
-  a.put("marker_force", force);
   a.put("last_x", last_x_);
   a.put("last_v", last_v_);
   a.put("last_omega", last_omega_);
@@ -628,7 +801,6 @@ void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   auto owed_momentum = a.vectors("owed_momentum", np), owed_angular = a.vectors("owed_angular_momentum", np);
   const auto& diagnostics = a.doubles("diagnostics", 3);
   const auto& timing = a.doubles("timing", 4);
-  const auto& marker_force = a.doubles("marker_force", 3 * markers_.size());
   lbm_->restore(a.scope("lbm"));
   for (std::size_t p = 0; p < np; ++p) {
     const double* v = held.data() + kHeldDoubles * p;
@@ -649,8 +821,6 @@ void LbmIbmFlow::restore(const StateArchive::Scope& a) {
   }
   t_lattice_ = timing[0], t_ibm_ = timing[1], t_dem_ = timing[2];
   dem_intervals_ = static_cast<long long>(timing[3]);
-  for (std::size_t k = 0; k < markers_.size(); ++k)
-    markers_[k].force = {marker_force[3 * k], marker_force[3 * k + 1], marker_force[3 * k + 2]};
   last_x_ = a.vectors("last_x");
   last_v_ = a.vectors("last_v");
   last_omega_ = a.vectors("last_omega");
@@ -743,7 +913,7 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
   b["shells"] = nlohmann::json::array();
   for (const auto& s : shells_)
     b["shells"].push_back({{"radius_dx", s.radius}, {"markers", s.offsets.size()}, {"area_dx2", s.area}});
-  b["markers_total"] = markers_.size();
+  b["markers_total"] = particles_ * template_.size();
   b["forcing_iterations"] = iterations_;
   b["retraction_dx"] = retraction_;
   b["retraction_source"] = p_.has("retraction") ? "flow.retraction" : "measured offset at this tau";
@@ -769,12 +939,33 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
       {"aggregate_radius_m", aggregate_radius_},
       {"aggregate_reynolds_lattice", speedup_ * phys_.shear_rate * aggregate_radius_ * aggregate_radius_ / nu_phys},
   };
-  b["timing_s"] = {{"lattice", t_lattice_}, {"ibm", t_ibm_}, {"dem", t_dem_}, {"lattice_steps", lattice_steps_},
+  b["timing_s"] = {{"lattice", t_lattice_}, {"ibm", t_ibm_}, {"ibm_cpu", t_ibm_cpu_}, {"dem", t_dem_},
+                   {"lattice_steps", lattice_steps_},
                    {"dem_steps", dem_intervals_ + (have_exit_ ? 1 : 0)}};
   if (lattice_steps_ > 0)
     b["cost_per_lattice_step_s"] = {{"lattice", t_lattice_ / lattice_steps_},
                                     {"ibm", t_ibm_ / lattice_steps_},
+                                    {"ibm_cpu", t_ibm_cpu_ / lattice_steps_},
                                     {"dem", t_dem_ / lattice_steps_}};
+  if (domain_.split) {
+    // per rank: the IBM's time (its wait for the other ranks' row sums included) and its markers
+    nlohmann::json m = rank_costs_.is_object() ? rank_costs_ : nlohmann::json::object();
+    m["markers_rank0"] = markers_.size();
+    m["ibm_wait_s_rank0"] = t_ibm_wait_;
+    m["peers_rank0"] = peers_.size();
+    if (m.contains("ibm_s") && lattice_steps_ > 0) {
+      double worst = 0;
+      for (const auto& t : m["ibm_s"]) worst = std::max(worst, t.get<double>());
+      m["ibm_s_per_lattice_step_max"] = worst / static_cast<double>(lattice_steps_);
+      double worst_cpu = 0;
+      for (const auto& t : m["ibm_cpu_s"]) worst_cpu = std::max(worst_cpu, t.get<double>());
+      m["ibm_cpu_s_per_lattice_step_max"] = worst_cpu / static_cast<double>(lattice_steps_);
+    }
+    b["mpi"] = m;
+    // the communicator's wait counts the IBM's exchanges too; the lattice's halo wait is the rest
+    if (j.contains("lbm") && j["lbm"].contains("mpi") && j["lbm"]["mpi"].contains("halo_wait_s_rank0"))
+      j["lbm"]["mpi"]["halo_wait_s_rank0"] = j["lbm"]["mpi"]["halo_wait_s_rank0"].get<double>() - t_ibm_wait_;
+  }
   nlohmann::json pf = nlohmann::json::array();
   for (const auto& h : held_)
     pf.push_back({{"force_N", {h.force.x(), h.force.y(), h.force.z()}},
@@ -785,6 +976,26 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
   if (validation_ != "none") j["validation"] = validation_result();
 }
 
-void LbmIbmFlow::finish() { lbm_->finish(); }
+void LbmIbmFlow::finish() {
+  lbm_->finish();
+  if (!domain_.split) return;
+  // every rank's IBM cost, to rank 0's summary
+  const std::vector<double> mine{t_ibm_, t_ibm_wait_, local_markers_sum_ / std::max(1.0, placements_),
+                                 sent_values_sum_ / std::max(1.0, exchanges_), t_ibm_cpu_};
+  std::vector<std::uint8_t> bytes(mine.size() * sizeof(double));
+  std::memcpy(bytes.data(), mine.data(), bytes.size());
+  std::vector<std::vector<std::uint8_t>> all;
+  lbm_->solver().comm().gather(bytes, all);
+  rank_costs_ = nlohmann::json::object();
+  for (const auto& r : all) {
+    double v[5] = {};
+    std::memcpy(v, r.data(), std::min(r.size(), sizeof v));
+    rank_costs_["ibm_s"].push_back(v[0]);
+    rank_costs_["ibm_wait_s"].push_back(v[1]);
+    rank_costs_["markers_mean"].push_back(v[2]);
+    rank_costs_["values_sent_per_exchange"].push_back(v[3]);
+    rank_costs_["ibm_cpu_s"].push_back(v[4]);
+  }
+}
 
 }  // namespace aggflow::lbm::ibm

@@ -74,7 +74,8 @@ class LbmIbmFlow final : public FlowModel {
   nlohmann::json validation_result() const;
 
  private:
-  /// A marker: a point of a particle's shell, with what the coupling computes for it (lattice units).
+  /// A marker this rank works on (lattice units): one whose stencil rows this rank holds, or one of a
+  /// particle it owns (docs/ibm.md, "Markers owned by rank").
   struct Marker {
     int particle = 0;
     double area = 0;                                     ///< A_M
@@ -83,6 +84,18 @@ class LbmIbmFlow final : public FlowModel {
     Eigen::Vector3d j = Eigen::Vector3d::Zero();         ///< interpolated bare momentum (+ half the uniform force)
     Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< u_M = v + omega x r_M of the forecast motion
     Eigen::Vector3d force = Eigen::Vector3d::Zero();     ///< F_M on the fluid
+  };
+  /// One particle's markers (every particle has the same shells), in global marker order.
+  struct TemplateMarker {
+    double area = 0;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  };
+  /// The markers this rank shares with another rank this lattice step: indices into markers_, in
+  /// global marker order; both ranks build the same lists from the replicated particle positions.
+  struct Peer {
+    int rank = 0;
+    std::vector<int> send, receive;
+    std::vector<double> send_buffer, receive_buffer;
   };
   /// What one lattice step's coupling computes per particle: lattice units unless marked SI.
   struct ParticleCoupling {
@@ -101,8 +114,15 @@ class LbmIbmFlow final : public FlowModel {
   void gather_node_moments();
   void interpolate();
   void write_perturbation(long long step, double time_s);
-  /// Sum per-marker row sums over the ranks (split lattice; exact, each row has one owner).
-  void sum_over_ranks(std::vector<double>& v) const;
+  /// Complete the per-row sums of the markers (K values per stencil row, 3K per marker of markers_):
+  /// the rows this rank holds are its own, the others are copied from the ranks that hold them.
+  void exchange_rows(std::vector<double>& rows, int k);
+  /// The rank holding the lattice row of a lattice coordinate y (periodic); 0 when not split.
+  int rank_of_row(double y) const;
+  /// Per-particle sums that the owners computed (zeros elsewhere), summed over the ranks: exact.
+  void sum_particle_arrays(std::vector<double>& v);
+  /// -sum F_M and -sum r_M x F_M per particle (lattice units), over all of each particle's markers.
+  void particle_reactions(std::vector<Eigen::Vector3d>& force, std::vector<Eigen::Vector3d>* torque);
   std::vector<Eigen::Vector3d> field_at_markers(const double* field);
   void clear_force_field(double* field);
   void linear_reaction();
@@ -128,7 +148,16 @@ class LbmIbmFlow final : public FlowModel {
   FrameIndex saved_perturbation_;  ///< the perturbation file's frames at the checkpoint, until open_files(true)
   std::filesystem::path out_dir_;
   std::vector<MarkerShell> shells_;
+  std::vector<TemplateMarker> template_;  ///< one particle's markers
+  double template_extent_y_ = 0;           ///< largest |r_M . e_y| of template_
+  Eigen::Vector3d area_centroid_ = Eigen::Vector3d::Zero();  ///< sum A_M r_M over template_ (hand-back)
+  std::size_t particles_ = 0;
+  // The markers this rank works on this lattice step, in global marker order (place_markers)
   std::vector<Marker> markers_;
+  std::vector<int> first_marker_;        ///< per particle (and one past the last): its range in markers_
+  std::vector<int> owner_;               ///< per particle: the rank holding its centre's row
+  std::vector<int> row_rank_;            ///< per lattice row y: the rank holding it (split only)
+  std::vector<Peer> peers_;              ///< the ranks this one exchanges row sums with
   std::vector<MarkerStencil> stencils_;  ///< of markers_, this lattice step
   std::vector<double> weight_sums_;      ///< each stencil's weights inside the lattice (weight_sum)
   StencilDomain domain_;
@@ -150,6 +179,12 @@ class LbmIbmFlow final : public FlowModel {
   std::vector<Eigen::Vector3d> last_x_, last_v_, last_omega_;
   // timing
   double t_lattice_ = 0, t_ibm_ = 0, t_dem_ = 0;
+  double t_ibm_wait_ = 0;          ///< of t_ibm_: waiting for the row sums of other ranks
+  double t_ibm_cpu_ = 0;           ///< CPU seconds of the coupling, its communication excluded
+  double t_ibm_comm_cpu_ = 0;      ///< CPU seconds in the IBM's exchanges and reductions
+  double local_markers_sum_ = 0, placements_ = 0;  ///< markers_.size() summed over the place_markers calls
+  double sent_values_sum_ = 0, exchanges_ = 0;     ///< row-sum values sent to other ranks, over the exchanges
+  nlohmann::json rank_costs_;      ///< per-rank IBM cost, gathered to rank 0 by finish()
   long long dem_intervals_ = 0;
   std::chrono::steady_clock::time_point last_exit_{};
   bool have_exit_ = false;
