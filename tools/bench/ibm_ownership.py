@@ -7,8 +7,10 @@
 
 The same rules as LbmIbmFlow::place_markers: a rank works on the markers with a stencil row in its
 slab and on every marker of the particles whose centre row it holds. Prints, per rank count, the
-largest and the mean number of markers a rank works on, the largest number it shares (sends row sums
-of) and the number of particles owned by the busiest rank. Geometry only, no lattice.
+largest number of markers a rank works on, of them those with a stencil row in its slab (largest and
+mean) and those of its particles without one, the largest number it shares (sends row sums of) and
+the most particles a rank owns. Geometry only, no lattice; the stencil rows are lround(y) - 1 .. + 1
+as in roma_stencil (Python's round differs from lround only at exact halves).
 """
 import argparse
 import math
@@ -57,9 +59,9 @@ def main():
     centres = [y / dx + 0.5 * ny - 0.5 for y in ys]
     total = len(centres) * len(offsets)
     print(f"{len(centres)} particles x {len(offsets)} markers = {total}; Rp = {a.resolution} dx, ny = {ny}")
-    print("| ranks K | rows per rank | stencil markers per rank, largest | mean | owned only (no stencil row), largest "
-          "| shared (sent), largest | particles owned, largest |")
-    print("|---|---|---|---|---|---|---|")
+    print("| ranks K | rows per rank | markers a rank works on, largest | with a stencil row in its slab, largest | mean "
+          "| of its particles only (no stencil row), largest | shared (row sums sent), largest | particles owned, largest |")
+    print("|---|---|---|---|---|---|---|---|")
     layouts = [[int(v) for v in a.slab_rows.split(",")]] if a.slab_rows else [
         [ny // K + (1 if r < ny % K else 0) for r in range(K)] for K in (int(k) for k in a.ranks.split(",")) if K <= ny]
     for rows in layouts:
@@ -85,7 +87,9 @@ def main():
                     if len(held | {owner}) > 1:
                         shared[q] += 1
         lay = "/".join(map(str, rows)) if a.slab_rows else f"{ny / K:.1f}"
-        print(f"| {K} | {lay} | {max(local)} | {sum(local) / K:.0f} | {max(owned_only)} | {max(shared)} | {max(owned)} |")
+        works = max(local[q] + owned_only[q] for q in range(K))
+        print(f"| {K} | {lay} | {works} | {max(local)} | {sum(local) / K:.0f} | {max(owned_only)} | {max(shared)} "
+              f"| {max(owned)} |")
 
 
 if __name__ == "__main__":

@@ -1,23 +1,29 @@
 #!/bin/bash
 # Strong and weak scaling of the lattice split over MPI ranks (studies/benchmarks/lbm.md, "MPI").
 #
-#   tools/bench/mpi_scaling.sh OUTDIR [--build DIR] [--steps N]
+#   tools/bench/mpi_scaling.sh OUTDIR [--build DIR] [--steps N] [--only ibm]
 #
 # Runs `aggflow run` on the lattice benchmarks (configs/bench/lattice-128.yaml, lattice-200.yaml,
 # moving walls, double precision) with 1 rank x 1 thread, 1 rank x 2 threads, 2 ranks x 1 thread and
 # (oversubscribed, for correctness only) 4 ranks x 1 thread; weak scaling with 128 x 64 x 128 nodes
 # per rank; and the reduced LBM+IBM aggregate run (configs/lbm-ibm-aggregate-reduced.yaml, strain
-# 0.01) on 1 and 2 ranks. Every figure of a table comes from the same invocation (one machine, one
-# moment). Writes OUTDIR/mpi_scaling.md (tables) and OUTDIR/mpi_scaling.json.
+# 0.01) on 1 rank x 1 and 2 threads, 2 ranks and 4 ranks (oversubscribed on 2 cores), the last with
+# even slabs and with slabs that share the aggregate's markers out (slab_rows [31, 5, 5, 31]): the
+# IBM's cost per rank (CPU time of the coupling, its communication excluded, so that ranks sharing a
+# core are not charged for each other) and its markers. `--only ibm` runs the IBM rows alone. Every
+# figure of a table comes from the same invocation (one machine, one moment). Writes
+# OUTDIR/mpi_scaling.md (tables) and OUTDIR/mpi_scaling.json.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build="$root/build"
 out=""
 steps=40
+only=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
     --steps) steps=$2; shift 2 ;;
+    --only) only=$2; shift 2 ;;
     *) out=$1; shift ;;
   esac
 done
@@ -42,30 +48,35 @@ run() {  # name ranks threads config [--set ...]
   echo "$name $k $t"
 }
 
-for n in 128 200; do
-  cfg="$root/configs/bench/lattice-$n.yaml"
-  for kt in "1 1" "1 2" "2 1" "4 1"; do
-    set -- $kt
-    run "strong-$n-${1}x$2" "$1" "$2" "$cfg" --set run.duration_s="$dur"
+if [ "$only" != ibm ]; then
+  for n in 128 200; do
+    cfg="$root/configs/bench/lattice-$n.yaml"
+    for kt in "1 1" "1 2" "2 1" "4 1"; do
+      set -- $kt
+      run "strong-$n-${1}x$2" "$1" "$2" "$cfg" --set run.duration_s="$dur"
+    done
   done
-done
-for k in 1 2; do
-  run "weak-${k}x1" "$k" 1 "$root/configs/bench/lattice-128.yaml" --set run.duration_s="$dur" --set flow.ny=$((64 * k))
-done
-for kt in "1 1" "1 2" "2 1"; do
+  for k in 1 2; do
+    run "weak-${k}x1" "$k" 1 "$root/configs/bench/lattice-128.yaml" --set run.duration_s="$dur" --set flow.ny=$((64 * k))
+  done
+fi
+ibm=("$root/configs/lbm-ibm-aggregate-reduced.yaml" --set run.duration_strain=0.01
+     --set run.sample_interval_strain=0.0025 --set flow.field_interval=0 --set 'outputs=[]')
+for kt in "1 1" "1 2" "2 1" "4 1"; do
   set -- $kt
-  run "ibm-${1}x$2" "$1" "$2" "$root/configs/lbm-ibm-aggregate-reduced.yaml" --set run.duration_strain=0.01 \
-    --set run.sample_interval_strain=0.0025 --set flow.field_interval=0 --set 'outputs=[]'
+  run "ibm-${1}x$2" "$1" "$2" "${ibm[@]}"
 done
+run "ibm-4x1-balanced" 4 1 "${ibm[@]}" --set 'flow.slab_rows=[31,5,5,31]'
 
-python3 - "$out" <<'PY'
+python3 - "$out" "$only" <<'PY'
 import json, os, platform, subprocess, sys
-out = sys.argv[1]
+out, only = sys.argv[1], sys.argv[2]
 def load(name):
     with open(os.path.join(out, "runs", name, "summary.json")) as f:
         return json.load(f)
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
 rows, data = [], {}
+name = "mpi_scaling_ibm" if only == "ibm" else "mpi_scaling"
 lines = [f"Machine: {cpu}, {os.cpu_count()} cores; one invocation of tools/bench/mpi_scaling.sh "
          f"(load average at the end {os.getloadavg()[0]:.2f}).", ""]
 def table(title, names):
@@ -85,24 +96,36 @@ def table(title, names):
         data[n] = {"ranks": k, "threads": t, "grid": s["lbm"]["grid"], "mlups": s["mlups"],
                    "mpi": m, "status": s["status"]}
     lines.append("")
-table("Strong scaling, 128^3", [f"strong-128-{kt}" for kt in ("1x1", "1x2", "2x1", "4x1")])
-table("Strong scaling, 200^3", [f"strong-200-{kt}" for kt in ("1x1", "1x2", "2x1", "4x1")])
-table("Weak scaling, 128 x 64 x 128 nodes per rank", ["weak-1x1", "weak-2x1"])
-lines.append("### LBM+IBM, reduced aggregate run (72^3, 50 particles, strain 0.01)")
+if only != "ibm":
+    table("Strong scaling, 128^3", [f"strong-128-{kt}" for kt in ("1x1", "1x2", "2x1", "4x1")])
+    table("Strong scaling, 200^3", [f"strong-200-{kt}" for kt in ("1x1", "1x2", "2x1", "4x1")])
+    table("Weak scaling, 128 x 64 x 128 nodes per rank", ["weak-1x1", "weak-2x1"])
+lines.append(f"### LBM+IBM, reduced aggregate run (72^3, 50 particles, {load('ibm-1x1')['ibm']['markers_total']} markers, strain 0.01)")
 lines.append("")
-lines.append("| run | ranks x threads | MLUPS total | MLUPS per rank | lattice s per lattice step | IBM s per lattice step | DEM s per lattice step | wall s |")
-lines.append("|---|---|---|---|---|---|---|---|")
-for n in ("ibm-1x1", "ibm-1x2", "ibm-2x1"):
+lines.append("IBM CPU: CPU seconds of the coupling per lattice step, its exchanges and reductions excluded; "
+             "per rank: the busiest rank's, and every rank's. Markers: the mean number a rank works on.")
+lines.append("")
+lines.append("| run | ranks x threads | slab rows | lattice s per lattice step (rank 0) | IBM wall s per lattice step (rank 0) "
+             "| IBM CPU s per lattice step, busiest rank | IBM CPU s per lattice step, every rank | markers per rank | wall s |")
+lines.append("|---|---|---|---|---|---|---|---|---|")
+names = ("ibm-1x1", "ibm-1x2", "ibm-2x1", "ibm-4x1", "ibm-4x1-balanced")
+for n in names:
     s = load(n)
     k = s["lbm"].get("mpi", {}).get("ranks", 1)
     c = s["ibm"]["cost_per_lattice_step_s"]
-    lines.append(f"| {n} | {k} x {s['threads']} | {s['mlups']:.1f} | {s['mlups'] / k:.1f} | {c['lattice']:.4f} | "
-                 f"{c['ibm']:.4f} | {c['dem']:.5f} | {s['wall_time_s']:.1f} |")
-    data[n] = {"ranks": k, "mlups": s["mlups"], "cost": c, "wall_s": s["wall_time_s"], "df_final": s["df_final"]}
-same = len({data[n]["df_final"] for n in ("ibm-1x1", "ibm-1x2", "ibm-2x1")}) == 1
+    steps = s["ibm"]["timing_s"]["lattice_steps"]
+    m = s["ibm"].get("mpi", {})
+    cpus = [t / steps for t in m.get("ibm_cpu_s", [s["ibm"]["timing_s"]["ibm_cpu"]])]
+    markers = m.get("markers_mean", [s["ibm"]["markers_total"]])
+    rows = "/".join(str(r) for r in s["lbm"].get("mpi", {}).get("slab_rows", [s["lbm"]["grid"][1]]))
+    lines.append(f"| {n} | {k} x {s['threads']} | {rows} | {c['lattice']:.4f} | {c['ibm']:.4f} | {max(cpus):.4f} | "
+                 f"{', '.join(f'{t:.4f}' for t in cpus)} | {', '.join(f'{x:.0f}' for x in markers)} | {s['wall_time_s']:.1f} |")
+    data[n] = {"ranks": k, "mlups": s["mlups"], "cost": c, "ibm_cpu_per_step": cpus, "markers": markers,
+               "wall_s": s["wall_time_s"], "df_final": s["df_final"]}
+same = len({data[n]["df_final"] for n in names}) == 1
 lines.append("")
 lines.append(f"Df at the end identical on every layout: {same}.")
-open(os.path.join(out, "mpi_scaling.md"), "w").write("\n".join(lines) + "\n")
-json.dump({"machine": cpu, "runs": data}, open(os.path.join(out, "mpi_scaling.json"), "w"), indent=1)
+open(os.path.join(out, name + ".md"), "w").write("\n".join(lines) + "\n")
+json.dump({"machine": cpu, "runs": data}, open(os.path.join(out, name + ".json"), "w"), indent=1)
 print("\n".join(lines))
 PY
