@@ -2,7 +2,8 @@
 // as a user runs it: `mpirun -np K aggflow run CONFIG`. The slabs change where a node is computed,
 // never how, and the immersed boundary sums its interpolations per stencil row, so 2 and 4 ranks give
 // one rank's results: the validation cases to round-off (bit for bit where no sum over the lattice
-// enters), the reduced LBM+IBM aggregate run's Df(t), trajectory and fluid fields bit for bit, and a
+// enters), the reduced LBM+IBM aggregate run's Df(t), trajectory and fluid fields bit for bit,
+// particles carried across slab faces (each rank working on its own markers) bit for bit, and a
 // run stopped and resumed on 2 ranks continues to the same outputs. Runs are small (seconds).
 #include "shell.hpp"
 #include "temp_dir.hpp"

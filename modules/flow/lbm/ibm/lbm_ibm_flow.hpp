@@ -11,6 +11,11 @@
 // (recorded in end_step) is handed to the fluid at the next lattice step, so that fluid + particles
 // conserve momentum.
 //
+// Split over MPI ranks, the particles stay replicated and the markers do not: each rank works on the
+// markers with a stencil row in its slab and on those of the particles whose centre row it holds
+// (place_markers), exchanging row sums only with the ranks that share a marker (docs/ibm.md,
+// "Markers owned by rank"); every sum keeps the one-rank order, so results are those of one rank.
+//
 // Files: stencil.hpp (the Roma stencil: interpolation, spreading), markers.hpp (marker shells),
 // validation_cases.hpp (reference values of the validation cases), perturbation_output.hpp.
 

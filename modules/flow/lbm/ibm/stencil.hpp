@@ -8,8 +8,8 @@
 //
 // When the lattice is split over MPI ranks (slabs along y), each rank visits only the stencil nodes
 // of its rows: spreading writes its own cells, and an interpolation is summed per stencil row (the
-// three y rows of a stencil), so that the ranks' partial sums add up exactly (each row has one
-// owner) to the same value on every rank and for every number of ranks (RowSums).
+// three y rows of a stencil), so that a rank that needs a marker takes each row's sum from the one
+// rank holding the row and has the same value on every rank and for every number of ranks (RowSums).
 
 #include "modules/flow/lbm/ibm/roma_kernel.hpp"
 #include "modules/flow/lbm/lattice.hpp"
@@ -78,7 +78,7 @@ inline void for_each_stencil_node(const MarkerStencil& s, const StencilDomain& d
 double weight_sum(const MarkerStencil& s, const StencilDomain& d);
 
 /// An interpolation summed per stencil row: v[b][k] is row b's sum of component k. This rank's rows
-/// only; the ranks' RowSums add up exactly, and total() sums the rows in a fixed order.
+/// only; the other rows come from the ranks holding them, and total() sums the rows in a fixed order.
 template <int K>
 struct RowSums {
   double v[3][K] = {};
