@@ -282,7 +282,8 @@ TEST_CASE("lbm_ibm under mpirun: particles carried across slab faces keep one ra
   // (about 3.6 dx in 300 lattice steps). Slab faces at y = 0 (2 ranks), y = -2, 0, 2 um (4 ranks) and
   // y = -3, 0, 0.5 um with rows [2, 6, 1, 7] (a slab of one row: stencils reach two ranks away);
   // sphere 0 starts below y = 0, sphere 1 below 0.5 and 2 um, sphere 2 near the periodic face at 4 um.
-  // Two forcing passes and two DEM steps per lattice step: every exchange and the hand-back run.
+  // Two forcing passes, two DEM steps per lattice step and a warm-up of 40 lattice steps: every
+  // exchange, the hand-back and the warm-up's reactions run.
   {
     std::ofstream csv(d / "spheres.csv");
     csv << "x,y,z\n-2.0e-6,-0.8e-6,-1.5e-6\n1.5e-6,0.3e-6,1.0e-6\n-0.5e-6,2.6e-6,2.2e-6\n";
@@ -292,7 +293,7 @@ TEST_CASE("lbm_ibm under mpirun: particles carried across slab faces keep one ra
            "fluid: {viscosity_Pa_s: 1.0e-3, density_kg_m3: 1000, shear_rate_1_s: 265.259}\n"
            "aggregate: {type: from_file, path: spheres.csv, center: false}\n"
            "flow: {type: lbm_ibm, nx: 16, ny: 16, nz: 16, resolution: 2, tau: 1.0, boundary: periodic, initial: rest,\n"
-           "       body_force_N_m3: [0, 2.304e7, 0], forcing_iterations: 2}\n"
+           "       body_force_N_m3: [0, 2.304e7, 0], forcing_iterations: 2, warmup_viscous_times: 0.1}\n"
            "interactions: []\n"
            "integrator: {type: semi_implicit}\n"
            "run: {threads: 1, dt_s: 2.0833333333333333e-08, duration_s: 1.25e-05, sample_interval_strain: 0.0003}\n";
@@ -330,6 +331,7 @@ TEST_CASE("lbm_ibm under mpirun: particles carried across slab faces keep one ra
       CHECK(s["ibm"]["particles"][p]["torque_N_m"] == ref[p]["torque_N_m"]);
     }
     CHECK(s["ibm"]["max_marker_slip_lattice"] == one["ibm"]["max_marker_slip_lattice"]);
+    CHECK(s["ibm"]["warmup"] == one["ibm"]["warmup"]);
     // each rank works on its own markers only: fewer than all, together at least all
     const double total = one["ibm"]["markers_total"].get<double>();
     double sum = 0;

@@ -789,6 +789,7 @@ void LbmIbmFlow::save(const StateArchive::Scope& a) const {
   a.put("warmup", std::vector<double>{warmup_force_change_, warmup_shielding_});  // the summary's, after a resume
   // wall clock: kept for the summary's cost split, not part of the physics
   a.put("timing", std::vector<double>{t_lattice_, t_ibm_, t_dem_, static_cast<double>(dem_intervals_)});
+  // no marker state: the markers, their stencils and forces are rebuilt at every lattice step before use
   a.put("last_x", last_x_);
   a.put("last_v", last_v_);
   a.put("last_omega", last_omega_);
