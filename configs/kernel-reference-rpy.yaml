@@ -1,7 +1,8 @@
-# The breakage-kernel campaign of configs/kernel-reference.yaml with hydrodynamic interactions (flow
-# rpy) at N = 20 and 50, M = 30 realisations (docs/breakage-kernel.md): the same material, shear
-# rates, cap and tangential law; its seeds are those of the free-draining campaign's first 30
-# realisations, so that each (N, G, realisation) starts from the same aggregate in both.
+# The breakage-kernel campaign of configs/kernel-reference-two-spring.yaml with hydrodynamic
+# interactions (flow rpy) at N = 20 and 50, M = 30 realisations (docs/breakage-kernel.md): the same
+# material, shear rates, cap and tangential law; its seeds are those of that campaign's first 30
+# realisations at N = 20 and 50, so that each (N, G, realisation) starts from the same aggregate
+# in both.
 #
 #   build/aggflow kernel configs/kernel-reference-rpy.yaml --out runs/kernel-reference-rpy --jobs 2
 description: breakage kernel, study reference material, RPY, N = 20 and 50
@@ -18,4 +19,4 @@ realisations: 30       # M per (N, G)
 cap_strain: 20
 seed: 1
 set:
-  interactions[2].form: split   # the tangential law the shipped kernel (studies/breakage-kernel) was computed with
+  interactions[2].form: two_spring   # pinned: the comparison with the free-draining kernel depends on it

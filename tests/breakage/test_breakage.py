@@ -265,6 +265,9 @@ class KernelFiles(unittest.TestCase):
             self.assertTrue(np.all(r["flocs_per_initial"][0] <= r["flocs_per_initial"][2]))
             # particles are conserved in every draw and at every time, to round-off
             self.assertLess(r["particles"], 1e-10)
+            # a shear rate given to fewer digits (a size with rates of its own) is the same rate
+            r2 = pbe.from_kernel(k, 1000.0 * (1 + 2e-5), [0.0, 0.01, 0.05], samples=8)
+            self.assertTrue(np.array_equal(r2["N"], r["N"]))
             # the figures, from kernel.json alone
             with open(os.path.join(d, "kernel.json")) as f:
                 paths = figures.write(json.load(f), d)

@@ -139,17 +139,21 @@ def band(x, v_table, rate_lo, rate_hi, daughters, N0, times, samples=64, seed=1,
     return np.quantile(np.array(runs), [0.025, 0.5, 0.975], axis=0)
 
 
+G_MATCH_REL = 1e-4  # two shear rates of a kernel closer than this are one
+
+
 def from_kernel(kernel, G, times, ratio=2 ** 0.25, samples=64, seed=1):
-    """Flocs of the kernel's largest N under shear rate G (one of the campaign's), over `times` (s):
-    the measured rate per size with its interval (kernel.json `groups`), the fitted daughter
-    distribution (uniform binary when none was fitted), pivots from one primary particle to the
+    """Flocs of the kernel's largest N under shear rate G (one of the campaign's, to G_MATCH_REL),
+    over `times` (s): the measured rate per size with its interval (kernel.json `groups`), the
+    fitted daughter distribution (uniform binary when none was fitted), pivots from one primary particle to the
     largest N in steps of `ratio`. Flocs below the smallest measured size do not break (the kernel
     says nothing about them; a primary particle cannot); fragments below one particle go to the
     first pivot by volume, so that particles are conserved. Returns dict(N (pivots, particles),
     times, quantiles (2.5, 50, 97.5 %) of the pivot numbers per initial floc, of the number of flocs
     per initial floc and of the number-mean size in particles, and `particles`, the largest
     deviation of the particles per initial floc from N over all draws and times)."""
-    rows = sorted((g for g in kernel["groups"] if g["G_1_s"] == G), key=lambda g: g["N"])
+    # one shear rate for every size: sizes with rates of their own may give it to fewer digits
+    rows = sorted((g for g in kernel["groups"] if abs(g["G_1_s"] / G - 1.0) <= G_MATCH_REL), key=lambda g: g["N"])
     if not rows:
         raise ValueError(f"no (N, G = {G}) rows in the kernel")
     vp = rows[0]["v_m3"] / rows[0]["N"]
