@@ -12,6 +12,9 @@ config (for example integrator.slip_time_rel, for a sweep with that axis). A bro
 its breakage strain. With --explicit-runs DIR (a sweep of the explicit update itself, such as
 studies/work-precision/overdamped-vs-explicit/horizon-explicit.yaml) the explicit column shows that sweep's
 breakage strains too, and each label counts the breakages on both sides within 5 % in strain.
+With --explicit-from DIR the explicit column is that sweep's own (its outcome, its <Df> of the last
+revolution, its breakage strains) instead of the table below, which was measured with the split
+tangential law: a comparison under another law (studies/work-precision/overdamped-vs-explicit/two-spring-explicit.yaml).
 """
 import argparse
 
@@ -32,7 +35,18 @@ ap = argparse.ArgumentParser()
 ap.add_argument("sweep_dirs", nargs="+")
 ap.add_argument("--label", default=None, help="config key whose value labels a cell (default: study.ffp_max_N)")
 ap.add_argument("--explicit-runs", default=None, help="a sweep of the explicit update: its breakage strains")
+ap.add_argument("--explicit-from", default=None,
+                help="a sweep of the explicit update that replaces the table: its outcomes, <Df> and breakage strains")
 a = ap.parse_args()
+if a.explicit_from:
+    a.explicit_runs = a.explicit_from
+    table = {}
+    for r in ao.result_rows(a.explicit_from):
+        j = ao.case_summary(a.explicit_from, r["case"])
+        revs = j.get("df_mean_per_revolution") or []
+        table.setdefault((float(r["fn_ratio"]), float(r["ft_ratio"])), {})[int(r["aggregate"])] = (
+            "B" if r["outcome"] == "broke" else f"{revs[-1]:.3f}")
+    EXPLICIT = {k: " ".join(v.get(ag, "-") for ag in range(1, 11)) for k, v in sorted(table.items())}
 
 
 def config_value(cfg, dotted):
@@ -75,6 +89,8 @@ for key, ex in EXPLICIT.items():
         if ag not in got.get(key, {}):
             continue
         e = exs[ag - 1]
+        if e == "-":
+            continue  # not run on the explicit side
         es = explicit_strain.get((key[0], key[1], ag))
         cells = []
         for label, o in got[key][ag]:
