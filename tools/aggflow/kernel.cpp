@@ -102,7 +102,6 @@ struct Campaign {
   fs::path file;
   std::string description, flow = "free_draining";
   double fn_max = 0.0, ft_max = 0.0, rp = 1e-6, mu = 1e-3, df_target = 2.30, cap_strain = 0.0, cap_time = 0.0;
-  std::vector<long long> sizes;
   std::vector<double> shear_rates;  ///< the campaign's G, which a size may replace
   long long realisations = 0, seed = 1;
   /// Per size: its M and its shear rates (the campaign's unless the size's entry gives its own).
@@ -117,6 +116,13 @@ struct Campaign {
   std::vector<Case> cases;
   json case_list = json::array();  ///< per case: id, N, G, seed, realisation
 };
+
+/// The campaign's particle counts N, in its order.
+std::vector<long long> sizes(const Campaign& c) {
+  std::vector<long long> ns;
+  for (const auto& s : c.per_size) ns.push_back(s.n);
+  return ns;
+}
 
 /// Reads and checks the whole campaign file, including that the generator builds every size at the
 /// target Df, so that nothing runs before the file is known good.
@@ -168,7 +174,6 @@ Campaign load_campaign(const fs::path& file) {
     } else {
       s.n = integer_at_least(file, e, 3, "a size N");
     }
-    c.sizes.push_back(s.n);
     c.per_size.push_back(std::move(s));
   }
   if (root["seed"]) c.seed = integer_at_least(file, root["seed"], 0, "`seed:`");
@@ -230,7 +235,8 @@ Campaign load_campaign(const fs::path& file) {
     }
   // A case's id names its N and its G to 6 significant digits: a repeated size, or two rates that
   // agree to 6 digits, would share one case directory.
-  const bool repeated_size = std::set<long long>(c.sizes.begin(), c.sizes.end()).size() != c.sizes.size();
+  const std::vector<long long> ns = sizes(c);
+  const bool repeated_size = std::set<long long>(ns.begin(), ns.end()).size() != ns.size();
   std::set<std::string> ids;
   for (const auto& cs : c.cases)
     if (!ids.insert(cs.id).second)
@@ -302,7 +308,7 @@ int kernel_command(const BatchArgs& a) {
                          {"fluid", {{"viscosity_Pa_s", c.mu}}},
                          {"flow", c.flow},
                          {"df_target", c.df_target},
-                         {"sizes", c.sizes},
+                         {"sizes", sizes(c)},
                          {"shear_rates_1_s", c.shear_rates},
                          {"realisations", c.realisations},
                          {"points", points_json(c)},
@@ -328,26 +334,26 @@ int kernel_command(const BatchArgs& a) {
   o.jobs = a.jobs > 0 ? a.jobs : std::max(1, c.jobs);
 
   const std::size_t n = c.cases.size();
-  std::vector<std::size_t> todo;
+  std::vector<std::size_t> to_run;
   std::size_t failed = 0;
   for (std::size_t i = 0; i < n; ++i)
-    if (!batch::case_is_done(o, c.cases[i])) todo.push_back(i);
+    if (!batch::case_is_done(o, c.cases[i])) to_run.push_back(i);
   if (!a.quiet)
     std::cerr << fmt::format("aggflow kernel: {} runs ({} sizes, {} (N, G) points), {} already finished, "
                              "{} to run with {} at once -> {}\n",
-                             n, c.sizes.size(), num_points(c), n - todo.size(), todo.size(), o.jobs,
+                             n, c.per_size.size(), num_points(c), n - to_run.size(), to_run.size(), o.jobs,
                              out.string());
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t finished = 0;
-  const bool completed = batch::run_cases(o, c.cases, todo, [&](std::size_t i, const Record& r) {
+  const bool completed = batch::run_cases(o, c.cases, to_run, [&](std::size_t i, const Record& r) {
     ++finished;
     if (r.state == "failed") ++failed;
     if (a.quiet) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = el / static_cast<double>(finished) * static_cast<double>(todo.size() - finished);
+    const double eta = el / static_cast<double>(finished) * static_cast<double>(to_run.size() - finished);
     const std::string what = r.state == "done" ? (r.data.value("broke", false) ? "broke" : "whole at the cap")
                                                : r.state == "failed" ? "FAILED: " + r.data.value("reason", std::string()) : r.state;
-    std::cerr << fmt::format("aggflow kernel: [{}/{}] {}: {} ({:.3g} s); elapsed {:.0f} s, ETA {:.0f} s\n", finished, todo.size(),
+    std::cerr << fmt::format("aggflow kernel: [{}/{}] {}: {} ({:.3g} s); elapsed {:.0f} s, ETA {:.0f} s\n", finished, to_run.size(),
                              c.cases[i].id, what, r.data.value("case_wall_time_s", 0.0), el, eta);
   });
   if (!completed) {
