@@ -124,41 +124,63 @@ run: {duration_strain: 0, checkpoint_interval_strain: 0}
   }
 }
 
-TEST_CASE("rpy: applying the mobility pair by pair equals the assembled matrix", "[rpy]") {
+TEST_CASE("rpy: applying the mobility row by row equals the assembled matrix, on every vector level and thread count",
+          "[rpy]") {
+  // The cloud spans 8 radii, so some pairs overlap (the general path) and most do not (the vector
+  // loop); every vector level this CPU has, on 1 and 2 threads; the result must not depend on the
+  // threads at all.
+  const std::size_t n = GENERATE(as<std::size_t>{}, 25, 300);
   std::mt19937 g(5);
-  std::uniform_real_distribution<double> u(-4.0, 4.0);
-  const std::size_t n = 25;
-  std::vector<Eigen::Vector3d> x(n), F(n), T(n), U(n, Eigen::Vector3d::Zero()), W(n, Eigen::Vector3d::Zero());
+  const double box = 4.0 * std::cbrt(static_cast<double>(n) / 25.0);
+  std::uniform_real_distribution<double> u(-box, box);
+  std::vector<Eigen::Vector3d> x(n), F(n), T(n);
   Eigen::VectorXd f(6 * n);
   for (std::size_t i = 0; i < n; ++i) {
     x[i] = {u(g), u(g), u(g)}, F[i] = {u(g), u(g), u(g)}, T[i] = {u(g), u(g), u(g)};
     f.segment<3>(6 * i) = F[i], f.segment<3>(6 * i + 3) = T[i];
   }
-  rpy::apply_mobility(x, kA, kMu, F, T, U, W);
+  if (n == 25) x[7] = x[3];  // coincident spheres move as one
   const Eigen::VectorXd v = rpy::grand_mobility(x, kA, kMu) * f;
-  for (std::size_t i = 0; i < n; ++i) {
-    CHECK((v.segment<3>(6 * i) - U[i]).norm() <= 1e-13 * U[i].norm());
-    CHECK((v.segment<3>(6 * i + 3) - W[i]).norm() <= 1e-13 * W[i].norm());
-  }
-  // with the strain: the fused loop adds strain_disturbance of every pair (overlapping ones included:
-  // the cloud spans 8 radii, so some pairs overlap)
   Eigen::Matrix3d E;
   E << 0.1, 0.2, 0.5, 0.2, -0.3, 0.0, 0.5, 0.0, 0.2;
-  std::vector<Eigen::Vector3d> UE(n, Eigen::Vector3d::Zero()), WE(n, Eigen::Vector3d::Zero());
-  rpy::apply_mobility(x, kA, kMu, F, T, UE, WE, &E);
   int overlapping = 0;
+  std::vector<Eigen::Vector3d> su(n, Eigen::Vector3d::Zero()), sw(n, Eigen::Vector3d::Zero());
   for (std::size_t i = 0; i < n; ++i) {
-    Eigen::Vector3d su = Eigen::Vector3d::Zero(), sw = Eigen::Vector3d::Zero(), du, dw;
+    Eigen::Vector3d du, dw;
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
       overlapping += (x[i] - x[j]).norm() < 2 * kA;
       rpy::strain_disturbance(x[i] - x[j], kA, E, du, dw);
-      su += du, sw += dw;
+      su[i] += du, sw[i] += dw;
     }
-    CHECK((UE[i] - U[i] - su).norm() <= 1e-12 * U[i].norm());
-    CHECK((WE[i] - W[i] - sw).norm() <= 1e-12 * W[i].norm());
   }
   CHECK(overlapping > 0);
+  CHECK(overlapping < static_cast<int>(n * (n - 1) / 4));
+  const int top = static_cast<int>(rpy::default_simd_level());
+  for (int level = 0; level <= top; ++level) {
+    std::vector<Eigen::Vector3d> one_thread;
+    for (int threads : {1, 2}) {
+      INFO("n " << n << ", level " << simd::name(static_cast<simd::Level>(level)) << ", threads " << threads);
+      rpy::ProductOptions opt;
+      opt.level = static_cast<simd::Level>(level), opt.threads = threads, opt.threads_from = 0;
+      std::vector<Eigen::Vector3d> U(n, Eigen::Vector3d::Zero()), W(n, Eigen::Vector3d::Zero());
+      rpy::apply_mobility(x, kA, kMu, F, T, U, W, nullptr, opt);
+      for (std::size_t i = 0; i < n; ++i) {
+        CHECK((v.segment<3>(6 * i) - U[i]).norm() <= 1e-13 * v.segment<3>(6 * i).norm());
+        CHECK((v.segment<3>(6 * i + 3) - W[i]).norm() <= 1e-13 * v.segment<3>(6 * i + 3).norm());
+      }
+      // with the strain: the disturbance of every pair, overlapping ones included
+      std::vector<Eigen::Vector3d> UE(n, Eigen::Vector3d::Zero()), WE(n, Eigen::Vector3d::Zero());
+      rpy::apply_mobility(x, kA, kMu, F, T, UE, WE, &E, opt);
+      for (std::size_t i = 0; i < n; ++i) {
+        CHECK((UE[i] - U[i] - su[i]).norm() <= 1e-12 * U[i].norm());
+        CHECK((WE[i] - W[i] - sw[i]).norm() <= 1e-12 * W[i].norm());
+      }
+      if (threads == 1) one_thread = UE;
+      else
+        for (std::size_t i = 0; i < n; ++i) REQUIRE(UE[i] == one_thread[i]);
+    }
+  }
 }
 
 TEST_CASE("rpy: the shear disturbance gives Batchelor & Green's relative velocity to O(rho^-5)", "[rpy]") {

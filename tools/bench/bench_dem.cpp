@@ -313,7 +313,10 @@ void mobility(int repeats) {
       const long long calls = std::max<long long>(10, 200000 / (static_cast<long long>(n) * n / 50 + 1));
       st[k] = time_per_call(repeats, calls, [&] { sim->flow().mobility(s, F, T, m); });
     }
-    fmt::print("| {} | {} | {} | {} | {:.1f} |\n", n, us(st[0]), us(st[1]), us(st[2]), st[1].min / st[0].min);
+    const auto cell = [](const Stat& x) {
+      return fmt::format("{:.3f} / {:.3f} / {:.3f}", x.min * 1e6, x.median * 1e6, x.wall_min * 1e6);
+    };
+    fmt::print("| {} | {} | {} | {} | {:.1f} |\n", n, cell(st[0]), cell(st[1]), cell(st[2]), st[1].min / st[0].min);
   }
 }
 

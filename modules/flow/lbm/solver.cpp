@@ -2,6 +2,7 @@
 
 #include "aggflow/error.hpp"
 #include "modules/flow/lbm/lattice_registry.hpp"
+#include "modules/simd/cpu_level.hpp"
 
 #include <fmt/format.h>
 
@@ -162,14 +163,12 @@ std::array<double, 3> LatticeSolver::cell_force(std::size_t cell) const {
 namespace detail {
 
 bool simd_avx2() {
-  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-                         std::getenv("AGGFLOW_LBM_NO_AVX2") == nullptr;
+  static const bool ok = modules::simd::cpu_level("LBM") >= modules::simd::Level::avx2;
   return ok;
 }
 
 bool simd_avx512() {
-  static const bool ok = simd_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                         __builtin_cpu_supports("avx512dq") && std::getenv("AGGFLOW_LBM_NO_AVX512") == nullptr;
+  static const bool ok = modules::simd::cpu_level("LBM") == modules::simd::Level::avx512;
   return ok;
 }
 

@@ -7,7 +7,12 @@
 // for the translation, rotation and coupling blocks of overlapping spheres (r < 2a); Batchelor &
 // Green 1972 (J. Fluid Mech. 56, 375) for the disturbance of a force-free sphere in a straining flow.
 
+#include "modules/simd/cpu_level.hpp"
+
 #include <Eigen/Core>
+
+#include <cstddef>
+#include <optional>
 
 #include <vector>
 
@@ -36,10 +41,22 @@ void strain_disturbance(const Eigen::Vector3d& r, double a, const Eigen::Matrix3
 /// (F_0, T_0, F_1, ...). For tests and validation cases; the flow applies it pair by pair.
 Eigen::MatrixXd grand_mobility(const std::vector<Eigen::Vector3d>& x, double a, double mu);
 
-/// U = M (F, T) for all spheres, pair by pair in O(N^2) without forming M (added to U and W); with E,
-/// also the strain disturbance of every pair (strain_disturbance).
+/// How apply_mobility runs: its vector instructions and its threads.
+struct ProductOptions {
+  std::optional<simd::Level> level;  ///< unset: default_simd_level()
+  int threads = 0;                   ///< OpenMP threads (0: the run's)
+  std::size_t threads_from = 256;    ///< fewer spheres run on one thread (the fork costs more than the rows)
+};
+
+/// The widest vectors of this CPU (AGGFLOW_RPY_NO_AVX512, AGGFLOW_RPY_NO_AVX2 cap it).
+simd::Level default_simd_level();
+
+/// U = M (F, T) for all spheres, row by row in O(N^2) without forming M (added to U and W); with E,
+/// also the strain disturbance of every pair (strain_disturbance). The result does not depend on
+/// the number of threads; the vector level changes it by round-off.
 void apply_mobility(const std::vector<Eigen::Vector3d>& x, double a, double mu, const std::vector<Eigen::Vector3d>& F,
                     const std::vector<Eigen::Vector3d>& T, std::vector<Eigen::Vector3d>& U,
-                    std::vector<Eigen::Vector3d>& W, const Eigen::Matrix3d* E = nullptr);
+                    std::vector<Eigen::Vector3d>& W, const Eigen::Matrix3d* E = nullptr,
+                    const ProductOptions& opt = {});
 
 }  // namespace aggflow::modules::rpy
