@@ -110,6 +110,19 @@ TEST_CASE("overdamped: a free sphere is advected at gamma-dot z and spins at gam
   }
 }
 
+TEST_CASE("overdamped: BDF stops at order 2 with a coupled mobility or inertia, at 5 for free draining", "[overdamped][rpy]") {
+  // docs/integrators.md, "BDF order": the default follows the problem, a given max_order is used as given
+  const auto order = [](const std::vector<std::string>& set, const char* name) {
+    auto sim = test::make_sim(kFree, name, set);
+    return sim->run().summary["overdamped"]["max_order"].get<int>();
+  };
+  CHECK(order({}, "od-order-free") == 5);
+  CHECK(order({"flow.type=rpy"}, "od-order-rpy") == 2);
+  CHECK(order({"integrator.inertia=true"}, "od-order-inertia") == 2);
+  CHECK(order({"flow.type=rpy", "integrator.max_order=4"}, "od-order-rpy-4") == 4);
+  CHECK(order({"integrator.max_order=3"}, "od-order-free-3") == 3);
+}
+
 TEST_CASE("overdamped with inertia: a sphere at rest relaxes to the flow in the Stokes times", "[overdamped]") {
   // m dv/dt = zeta (u - v): v = u (1 - e^-t/tau), x = x0 + u (t - tau (1 - e^-t/tau)), tau = m/zeta;
   // the spin alike to gamma-dot/2 with I/zeta_r (docs/integrators.md, "Inertia")

@@ -185,7 +185,10 @@ void Overdamped::declare(ParamDecl& d) {
          "the same relaxation time at most this fraction of d_max / (gamma-dot Rp), the time in which the shear "
          "carries a particle by d_max (no bound without shear)")
       .positive().max(1.0);
-  d.integer("max_order", 5, "largest BDF order (1-5)").min(1).max(5);
+  d.integer("max_order", 0,
+            "largest BDF order (1-5); 0: 5, or 2 with inertia or with a mobility that couples the particles (rpy), "
+            "whose modes near the imaginary axis BDF 3-5 does not damp")
+      .min(0).max(5);
   d.integer("max_newton_iterations", 3, "most Newton iterations of one step before it is retried smaller").min(1).max(50);
   d.integer("setup_interval_steps", 1,
             "most internal steps between set-ups of the preconditioner (CVODE's msbp, whose own default is 20)")
@@ -351,6 +354,7 @@ void Overdamped::summary(nlohmann::json& j) const {
        {"error_test_failures", t.netf},
        {"krylov_iterations", t.nli},
        {"preconditioner_setups", t.npe},
+       {"max_order", m.order},
        {"solver_restarts", m.restarts},
        {"neighbour_rebuilds_within_steps", m.inner_rebuilds},
        {"overlap_rejections", m.overlap_rejections},

@@ -29,6 +29,7 @@ struct Overdamped::Impl {
   // settings
   double rtol, atol_gap, atol_load, max_step_strain, slip_time_rel, slip_shear_rel, linear_tolerance;
   int max_order, krylov_dim, max_newton, setup_interval;
+  int order = 5;  // the BDF order cap in use (max_order, or its default for this problem; first_use)
   long long max_steps;
   bool inertial = false;  // `inertia`: the second-order form (velocities and spins in the state)
   SourceMark inertia_mark;

@@ -12,6 +12,7 @@
 #include <sunlinsol/sunlinsol_spgmr.h>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 
@@ -66,11 +67,7 @@ void Overdamped::Impl::start(std::vector<double>& y0, double t0) {
   check(CVodeInit(mem, &Impl::cv_rhs, t0, y), "CVodeInit");
   check(CVodeSVtolerances(mem, rtol, atol), "CVodeSVtolerances");
   check(CVodeSetUserData(mem, this), "CVodeSetUserData");
-  // With inertia a contact is a lightly damped oscillator (stiffness k against the Stokes drag:
-  // zeta^2 << 4 m k), whose eigenvalues lie near the imaginary axis, where BDF of order 3-5 is not
-  // stable and holds the step at the ringing's time scale; order 2 is A-stable and damps it
-  // (docs/integrators.md, "Inertia").
-  check(CVodeSetMaxOrd(mem, inertial ? std::min(max_order, 2) : max_order), "CVodeSetMaxOrd");
+  check(CVodeSetMaxOrd(mem, order), "CVodeSetMaxOrd");
   check(CVodeSetMaxNumSteps(mem, max_steps), "CVodeSetMaxNumSteps");
   check(CVodeSetMaxErrTestFails(mem, 20), "CVodeSetMaxErrTestFails");
   check(CVodeSetMaxConvFails(mem, 50), "CVodeSetMaxConvFails");
@@ -138,6 +135,17 @@ void Overdamped::Impl::first_use(System& s) {
                                   "(its mobility is each particle's own drag, as free_draining's; with rpy the "
                                   "relaxation to the mobility's velocities is not the fluid's); set inertia: false",
                                   DragRelaxation::kName));
+  // The order cap. With inertia a contact is a lightly damped oscillator (stiffness k against the
+  // Stokes drag: zeta^2 << 4 m k); with a mobility that couples the particles the Jacobian M dF/dx
+  // is not similar to a symmetric one. Both have eigenvalues near the imaginary axis, where BDF of
+  // order 3-5 is not stable and holds the step at their time scale; order 2 is A-stable and damps
+  // them (docs/integrators.md, "BDF order").
+  const bool oscillatory = inertial || !dynamic_cast<const DragRelaxation*>(&flow);
+  order = max_order > 0 ? max_order : (oscillatory ? 2 : 5);
+  if (oscillatory && order > 2)
+    spdlog::warn("integrator 'overdamped': max_order {} with {}: BDF above order 2 is not stable for its modes near the "
+                 "imaginary axis and may hold the step at their time scale (docs/integrators.md, \"BDF order\")",
+                 order, inertial ? "inertia" : "a mobility that couples the particles");
   ns = (inertial ? 9 : 3) * n;
   vel.assign(n, Eigen::Vector3d::Zero()), spn.assign(n, Eigen::Vector3d::Zero());
   if (inertial)
