@@ -241,7 +241,7 @@ TEST_CASE("run with zero duration characterises the initial aggregate", "[cli]")
   auto j = nlohmann::json::parse(slurp(out / "summary.json"));
   for (const char* k : {"n_particles", "df_initial", "rg_initial_m", "df_final", "df_mean_last_rotation", "broke",
                         "breakage_time_s", "df_before_breakage", "steps", "simulated_time_s", "strain", "wall_time_s",
-                        "config"})
+                        "peak_memory_MiB", "config"})
     CHECK(j.contains(k));
   CHECK(j["n_particles"] == 50);
   CHECK(j["steps"] == 0);

@@ -124,6 +124,29 @@ TEST_CASE("reference aggregates keep their shape when the contact distance chang
   CHECK(mo::fractal_dimension(sb.x, 1e-6) == Approx(2.30).margin(0.01));
 }
 
+TEST_CASE("tunable_fractal: a Df the growth cannot reach is refused before the run, at df_target", "[generators]") {
+  aggtest::GapSpring spring(1e-9);
+  Scene scene = aggtest::make_scene(spring);
+  ParamDecl decl;
+  gen::TunableFractal::declare(decl);
+  {  // 200 spheres added one at a time end near 2.65, not 3
+    gen::TunableFractal g(aggtest::make_params(decl, {{"n", 200LL}, {"df_target", 3.0}}), scene);
+    try {
+      g.generate(scene);
+      FAIL("expected a ConfigError");
+    } catch (const ConfigError& e) {
+      CHECK_THAT(std::string(e.what()), Catch::Contains("test.yaml:1:1") && Catch::Contains("not df_target = 3") &&
+                                            Catch::Contains("Df = 2.6"));
+    }
+  }
+  {  // a loose target within reach, and the same miss accepted with a wider tolerance
+    gen::TunableFractal g(aggtest::make_params(decl, {{"n", 200LL}, {"df_target", 1.9}}), scene);
+    CHECK(g.generate(scene).size() == 200);
+    gen::TunableFractal wide(aggtest::make_params(decl, {{"n", 200LL}, {"df_target", 3.0}, {"df_tolerance", 0.5}}), scene);
+    CHECK(wide.generate(scene).size() == 200);
+  }
+}
+
 TEST_CASE("tunable_fractal: reference conflicts and registration", "[generators]") {
   aggtest::GapSpring spring(1e-9);
   Scene scene = aggtest::make_scene(spring);

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -371,6 +372,8 @@ nlohmann::json Simulation::make_summary(const std::string& status, const std::st
   j["strain"] = clock.strain();
   j["wall_time_s"] = wall_s;
   j["setup_wall_time_s"] = setup_wall_s_;
+  // The process's peak resident memory (a sweep runs each case in a process of its own).
+  if (rusage ru{}; getrusage(RUSAGE_SELF, &ru) == 0) j["peak_memory_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
   const long long stepped = clock.step - std::max(0LL, resumed_at_step_);
   j["time_per_step_s"] = stepped > 0 ? (wall_s - prior_wall_s_ - setup_wall_s_) / static_cast<double>(stepped) : 0.0;
   j["threads"] = scene_.threads;

@@ -83,6 +83,8 @@ class TunableFractal : public Generator {
  private:
   FractalOptions opt_;
   int reference_ = 0;
+  double df_tolerance_ = 0.05;
+  std::string df_target_mark_;  // where df_target is given (FILE:LINE:COLUMN), for the refusal
   FractalResult last_;
   double contact_ = 0.0;
 };

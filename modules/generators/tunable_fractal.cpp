@@ -126,6 +126,10 @@ void TunableFractal::declare(ParamDecl& d) {
             "0: use n/df_target/candidates/seed; 1..10: the study's reference aggregate k (N = 50, Df = 2.30 +- 0.01; "
             "set from study.aggregate)")
       .min(0).max(10);
+  d.real("df_tolerance", 0.05, "1",
+         "largest |Df - df_target| of the aggregate grown; a larger miss is refused before the run (aggregates of "
+         "fewer than 5 spheres, whose few contacts fix their Df, are not checked)")
+      .positive().max(2.0);
 }
 
 TunableFractal::TunableFractal(const Params& p, const Scene& /*s*/) {
@@ -134,6 +138,9 @@ TunableFractal::TunableFractal(const Params& p, const Scene& /*s*/) {
   opt_.candidates = static_cast<int>(p.integer("candidates"));
   opt_.seed = static_cast<std::uint64_t>(p.integer("seed"));
   reference_ = static_cast<int>(p.integer("reference"));
+  df_tolerance_ = p.real("df_tolerance");
+  const auto* target = p.item("df_target");
+  df_target_mark_ = target ? target->mark.str() : p.block + ".df_target";
   if (reference_ > 0) {
     std::vector<Diagnostic> diags;
     auto clash = [&](const char* name, bool differs, const std::string& need) {
@@ -172,6 +179,13 @@ ParticleState TunableFractal::generate(const Scene& scene) {
   if (reference_ > 0 && !(std::abs(last_.df - 2.30) <= 0.01) && scene.log)
     scene.log->warn("reference aggregate {}: Df = {:.4f} is outside 2.30 +- 0.01 with this contact distance ({:.4g} m); "
                     "the seeds were chosen at the default Rp and interactions", reference_, last_.df, contact_);
+  if (reference_ == 0 && opt_.n >= 5 && !(std::abs(last_.df - opt_.df_target) <= df_tolerance_))
+    throw ConfigError(df_target_mark_,
+                      fmt::format("tunable_fractal: the aggregate grown has Df = {:.4f} at N = {}, not df_target = {:g} "
+                                  "(df_tolerance {:g}); adding one sphere at a time reaches about 1.6-2.7 at N = 1000, "
+                                  "a narrower range at small N (docs/aggregates.md). Choose a reachable df_target, raise "
+                                  "candidates, set df_tolerance to accept this aggregate, or read one with from_file",
+                                  last_.df, opt_.n, opt_.df_target, df_tolerance_));
   ParticleState s;
   for (const auto& p : last_.x) s.add_sphere(p, rp, scene.physics.particle_density);
   if (scene.log)
