@@ -5,6 +5,7 @@
 // in test_overdamped.cpp, run with both mobilities).
 #include "modules/flow/rpy/rpy_flow.hpp"
 #include "modules/flow/rpy/rpy_tensor.hpp"
+#include "modules/generators/generators.hpp"
 #include "support.hpp"
 
 #include <catch2/catch.hpp>
@@ -121,6 +122,22 @@ run: {duration_strain: 0, checkpoint_interval_strain: 0}
       REQUIRE(sim->state().size() == 50);
       CHECK(min_eigenvalue(sim->state().x, sim->state().radius[0]) > 1e-3);
     }
+  }
+}
+
+TEST_CASE("rpy: the grand mobility of 400-sphere aggregates is symmetric positive definite", "[rpy]") {
+  // Large N: a dense and a loose tunable_fractal aggregate at contact (the blocks at r = 2a + gap),
+  // each with one pair pushed into overlap. Cholesky succeeds only on a positive definite matrix.
+  for (double df : {1.9, 2.3}) {
+    generators::FractalOptions o;
+    o.n = 400, o.df_target = df;
+    auto agg = generators::tunable_fractal(o, 1.0, 2.0005);
+    agg.x[1] = agg.x[0] + 0.7 * (agg.x[1] - agg.x[0]);
+    Eigen::MatrixXd M = rpy::grand_mobility(agg.x, 1.0, 1.0);
+    INFO("Df " << df);
+    CHECK((M - M.transpose()).norm() <= 1e-14 * M.norm());
+    Eigen::LLT<Eigen::MatrixXd> llt(M);
+    CHECK(llt.info() == Eigen::Success);
   }
 }
 
