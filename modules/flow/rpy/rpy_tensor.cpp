@@ -87,8 +87,8 @@ namespace {
 /// The particles' positions, forces and torques by component (contiguous, for the vector loop).
 struct Columns {
   std::vector<double> x, y, z, fx, fy, fz, tx, ty, tz;
-  explicit Columns(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& F,
-                   const std::vector<Eigen::Vector3d>& T) {
+  void fill(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& F,
+            const std::vector<Eigen::Vector3d>& T) {
     const std::size_t n = p.size();
     for (auto* v : {&x, &y, &z, &fx, &fy, &fz, &tx, &ty, &tz}) v->resize(n);
     for (std::size_t j = 0; j < n; ++j) {
@@ -181,16 +181,16 @@ void row_overlaps(const std::vector<Eigen::Vector3d>& x, double a, double mu, co
 }
 
 template <bool Strain>
-int rows_far(const Columns& c, std::size_t n, std::size_t i, const Consts& k, double* u, double* w) {
+int far_row_generic(const Columns& c, std::size_t n, std::size_t i, const Consts& k, double* u, double* w) {
   return row_far<Strain>(c, n, i, k, u, w);
 }
 template <bool Strain>
-__attribute__((target("avx2,fma"))) int rows_far_avx2(const Columns& c, std::size_t n, std::size_t i,
-                                                      const Consts& k, double* u, double* w) {
+__attribute__((target("avx2,fma"))) int far_row_avx2(const Columns& c, std::size_t n, std::size_t i,
+                                                     const Consts& k, double* u, double* w) {
   return row_far<Strain>(c, n, i, k, u, w);
 }
 template <bool Strain>
-__attribute__((target("avx512f,avx512vl,avx512dq,avx2,fma,prefer-vector-width=512"))) int rows_far_avx512(
+__attribute__((target("avx512f,avx512vl,avx512dq,avx2,fma,prefer-vector-width=512"))) int far_row_avx512(
     const Columns& c, std::size_t n, std::size_t i, const Consts& k, double* u, double* w) {
   return row_far<Strain>(c, n, i, k, u, w);
 }
@@ -199,9 +199,9 @@ template <bool Strain>
 int far_row(simd::Level level, const Columns& c, std::size_t n, std::size_t i, const Consts& k, double* u,
             double* w) {
   switch (level) {
-    case simd::Level::avx512: return rows_far_avx512<Strain>(c, n, i, k, u, w);
-    case simd::Level::avx2: return rows_far_avx2<Strain>(c, n, i, k, u, w);
-    default: return rows_far<Strain>(c, n, i, k, u, w);
+    case simd::Level::avx512: return far_row_avx512<Strain>(c, n, i, k, u, w);
+    case simd::Level::avx2: return far_row_avx2<Strain>(c, n, i, k, u, w);
+    default: return far_row_generic<Strain>(c, n, i, k, u, w);
   }
 }
 
@@ -218,7 +218,10 @@ void apply_mobility(const std::vector<Eigen::Vector3d>& x, double a, double mu, 
   // Row by row over every j != i (each pair twice): no two rows write the same sphere, so the rows
   // run on threads and the sum is the same on any number of them.
   const std::size_t n = x.size();
-  const Columns c(x, F, T);
+  // Kept between products (no allocation per call); the threads read the caller's through `c`.
+  thread_local Columns scratch;
+  scratch.fill(x, F, T);
+  const Columns& c = scratch;
   Consts k{a * a, a * a * a, a * a * a * a * a, 1.0 / (8.0 * kPi * mu), 1.0 / (16.0 * kPi * mu), {}};
   for (int r = 0; r < 3; ++r)
     for (int q = 0; q < 3; ++q) k.e[r][q] = E ? (*E)(r, q) : 0.0;
