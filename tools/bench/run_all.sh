@@ -11,6 +11,7 @@
 #   lbm_scaling    build/tools/bench_lbm, 16 ... 200 nodes, 1 thread, double (domain size)   (~1 min)
 #   generator      build/tools/bench_generator                            (~10 s)
 #   large_n        build/tools/bench_rpy, N = 50 ... 10^4, 1 and 2 threads (~1 min)
+#   large_n_runs   tools/bench/large_n_runs.py: overdamped runs against N, free draining and rpy (~6 min)
 #   peers          tools/peers/compare.sh --reps 5 (LAMMPS, LIGGGHTS)     (~3 min)
 #   lbm_peer       tools/peers/lbm_peer.sh --reps 3 (LAMMPS fix lb/fluid) (~4 min; builds the peer once, ~10 min)
 #   work_precision tools/work_precision.py --breakage (DEM)               (~5 min)
@@ -96,6 +97,8 @@ part lbm "$build/tools/bench_lbm" --json "$out/lbm.json"
 part lbm_scaling "$build/tools/bench_lbm" --sizes 16,24,32,48,64,96,128,160,200 --threads 1 --precision double --streaming aa
 part generator "$build/tools/bench_generator"
 part large_n "$build/tools/bench_rpy" --sizes 50,200,1000,2000,5000,10000 --threads 1,2 --seconds 1
+part large_n_runs "$PY" "$root/tools/bench/large_n_runs.py" "$out/large-n" --aggflow "$agg" \
+  --table "$root/studies/benchmarks/data/large-n-cost.csv" --figure "$root/studies/benchmarks/large-n-cost.png"
 part peers "$root/tools/peers/compare.sh" --reps 5 --aggflow "$agg" --out "$out/peers"
 part lbm_peer "$root/tools/peers/lbm_peer.sh" --reps 3 --aggflow "$agg" --out "$out/lbm-peer"
 part work_precision "$PY" "$root/tools/work_precision.py" --aggflow "$agg" --breakage --jobs 2 \
