@@ -88,8 +88,15 @@ set_target_properties(aggflow_core PROPERTIES EXPORT_NAME core)
 add_library(aggflow SHARED ${AGGFLOW_MODULE_SOURCES})
 add_library(aggflow::aggflow ALIAS aggflow)
 # The RPY product's vector loop takes one square root per pair; GCC vectorizes it only without errno
-# (the loop takes no root of a negative number).
-set_source_files_properties(modules/flow/rpy/rpy_tensor.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# (the loop takes no root of a negative number). Without the precompiled header, which was built
+# with errno.
+# Instrumented for fuzzing, the loop stays scalar (as the lattice's, above).
+set(AGGFLOW_RPY_OPTIONS -fno-math-errno)
+if(AGGFLOW_FUZZ)
+  list(APPEND AGGFLOW_RPY_OPTIONS -Wno-pass-failed)
+endif()
+set_source_files_properties(modules/flow/rpy/rpy_tensor.cpp PROPERTIES COMPILE_OPTIONS "${AGGFLOW_RPY_OPTIONS}"
+                            SKIP_PRECOMPILE_HEADERS ON)
 # Precompiled headers: the third-party headers that nearly every file includes through the kernel's.
 # Parsing them was most of a small file's compile time (van_der_waals.cpp, 23 lines: 6 of 10 s), and
 # CI builds the whole tree three times. On in the sanitizer and fuzz builds (tools/test.sh --sanitize,
