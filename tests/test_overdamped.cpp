@@ -266,11 +266,15 @@ TEST_CASE("overdamped: with the shear's bound on the cap, aggregate 1 at (1, 0.0
   CHECK(r.summary["strain"].get<double>() == Approx(48.29).margin(0.25));
 }
 
-TEST_CASE("overdamped: the inertia-free limit depends on the force ratios only", "[overdamped]") {
+TEST_CASE("overdamped: the inertia-free limit depends on the force ratios only", "[overdamped][rpy]") {
   // (F*n, F*t) = (10, 0.1) at (Ff/p)max = 1e-9 N and 1e-11 N (shear rates 100x apart): the same
-  // Df against strain, and the same shape.
-  auto run_at = [](const std::string& ffp, const std::string& name) {
-    auto sim = test::make_sim(reference_aggregate(0.1, 1.5), name, {"study.ffp_max_N=" + ffp});
+  // Df against strain, and the same shape; with either mobility (the sweeps run one case per
+  // force-ratio row for both: docs/studies.md, "Cases that share their force ratios").
+  const std::string flow = GENERATE(as<std::string>{}, "free_draining", "rpy");
+  INFO("flow " << flow);
+  auto run_at = [&](const std::string& ffp, const std::string& name) {
+    auto sim = test::make_sim(reference_aggregate(0.1, 1.5), name + "-" + flow,
+                              {"study.ffp_max_N=" + ffp, "flow.type=" + flow});
     const RunResult r = sim->run();
     return std::make_pair(r.summary["df_final"].get<double>(), sim->state().x);
   };
