@@ -13,7 +13,6 @@
 
 #include <cstddef>
 #include <optional>
-
 #include <vector>
 
 namespace aggflow::modules::rpy {
@@ -38,7 +37,7 @@ void strain_disturbance(const Eigen::Vector3d& r, double a, const Eigen::Matrix3
                         Eigen::Vector3d& dw);
 
 /// The 6N x 6N grand mobility of spheres of radius a at x, ordered (U_0, Omega_0, U_1, ...) against
-/// (F_0, T_0, F_1, ...). For tests and validation cases; the flow applies it pair by pair.
+/// (F_0, T_0, F_1, ...). For tests and validation cases; the flow applies it row by row.
 Eigen::MatrixXd grand_mobility(const std::vector<Eigen::Vector3d>& x, double a, double mu);
 
 /// How apply_mobility runs: its vector instructions and its threads.
