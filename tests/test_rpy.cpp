@@ -200,6 +200,46 @@ TEST_CASE("rpy: applying the mobility row by row equals the assembled matrix, on
   }
 }
 
+TEST_CASE("rpy: the vector product equals the assembled matrix on the ten reference aggregates", "[rpy]") {
+  // at contact (r = 2a + the bond gap), the configuration every run of the study starts from
+  std::mt19937 g(3);
+  std::normal_distribution<double> nd;
+  Eigen::Matrix3d E = Eigen::Matrix3d::Zero();
+  E(0, 2) = E(2, 0) = 0.5;
+  for (int k = 1; k <= 10; ++k) {
+    generators::FractalOptions o;
+    o.seed = generators::kReferenceSeeds[static_cast<std::size_t>(k - 1)];
+    const auto agg = generators::tunable_fractal(o, 1.0, generators::kReferenceContactOverRp);
+    const std::size_t n = agg.x.size();
+    std::vector<Eigen::Vector3d> F(n), T(n);
+    Eigen::VectorXd f(6 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      F[i] = {nd(g), nd(g), nd(g)}, T[i] = {nd(g), nd(g), nd(g)};
+      f.segment<3>(6 * i) = F[i], f.segment<3>(6 * i + 3) = T[i];
+    }
+    const Eigen::VectorXd v = rpy::grand_mobility(agg.x, kA, kMu) * f;
+    std::vector<Eigen::Vector3d> U(n, Eigen::Vector3d::Zero()), W(n, Eigen::Vector3d::Zero());
+    rpy::apply_mobility(agg.x, kA, kMu, F, T, U, W);
+    std::vector<Eigen::Vector3d> UE(n, Eigen::Vector3d::Zero()), WE(n, Eigen::Vector3d::Zero());
+    rpy::apply_mobility(agg.x, kA, kMu, F, T, UE, WE, &E);
+    double worst = 0.0, worst_e = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      worst = std::max({worst, (v.segment<3>(6 * i) - U[i]).norm() / v.segment<3>(6 * i).norm(),
+                        (v.segment<3>(6 * i + 3) - W[i]).norm() / v.segment<3>(6 * i + 3).norm()});
+      Eigen::Vector3d su = Eigen::Vector3d::Zero(), sw = Eigen::Vector3d::Zero(), du, dw;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j == i) continue;
+        rpy::strain_disturbance(agg.x[i] - agg.x[j], kA, E, du, dw);
+        su += du, sw += dw;
+      }
+      worst_e = std::max({worst_e, (UE[i] - U[i] - su).norm() / U[i].norm(), (WE[i] - W[i] - sw).norm() / W[i].norm()});
+    }
+    INFO("aggregate " << k);
+    CHECK(worst <= 1e-13);
+    CHECK(worst_e <= 1e-12);
+  }
+}
+
 TEST_CASE("rpy: the shear disturbance gives Batchelor & Green's relative velocity to O(rho^-5)", "[rpy]") {
   // Two force-free spheres in the strain E move apart at V = E.r - [A n n + B (I - n n)].E.r with
   // A = 5/rho^3 - 8/rho^5 + O(rho^-6), B = 16/(3 rho^5) + O(rho^-6) (Batchelor & Green 1972): the
