@@ -402,6 +402,12 @@ run: {{duration_strain: 0, checkpoint_interval_strain: 0}}
   CHECK(far == Approx(1.0).epsilon(0.01));
 }
 
+TEST_CASE("rpy: summary.json names the product's vector level", "[rpy]") {
+  auto sim = test::make_sim(rpy_doublet(1, "{type: rpy}", 0.01), "rpy-level");
+  const auto j = sim->run().summary;
+  CHECK(j["flow"]["vector_level"] == simd::name(rpy::default_simd_level()));
+}
+
 TEST_CASE("rpy: an explicit integrator is refused with a clear error", "[rpy]") {
   try {
     test::make_sim(rpy_doublet(1, "{type: rpy}", 0.1), "rpy-explicit", {"integrator.type=semi_implicit"});

@@ -171,7 +171,11 @@ nlohmann::json RpyFlow::validation_result(const ParticleState& s) const {
 }
 
 void RpyFlow::summary(nlohmann::json& j) const {
-  j["flow"] = {{"model", "rpy"}, {"lattice", false}, {"shear_disturbance", shear_disturbance_}};
+  // the product's vector instructions: the result differs between them by round-off
+  j["flow"] = {{"model", "rpy"},
+               {"lattice", false},
+               {"shear_disturbance", shear_disturbance_},
+               {"vector_level", simd::name(rpy::default_simd_level())}};
   if (!validation_json_.is_null()) j["validation"] = validation_json_;
 }
 
