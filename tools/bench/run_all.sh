@@ -11,7 +11,7 @@
 #   lbm_scaling    build/tools/bench_lbm, 16 ... 200 nodes, 1 thread, double (domain size)   (~1 min)
 #   generator      build/tools/bench_generator                            (~10 s)
 #   large_n        build/tools/bench_rpy, N = 50 ... 10^4, 1 and 2 threads (~1 min)
-#   large_n_runs   tools/bench/large_n_runs.py: overdamped runs against N, free draining and rpy (~6 min)
+#   large_n_runs   tools/bench/large_n_runs.py: overdamped runs against N, free draining and rpy (~8 min)
 #   peers          tools/peers/compare.sh --reps 5 (LAMMPS, LIGGGHTS)     (~3 min)
 #   lbm_peer       tools/peers/lbm_peer.sh --reps 3 (LAMMPS fix lb/fluid) (~4 min; builds the peer once, ~10 min)
 #   work_precision tools/work_precision.py --breakage (DEM)               (~5 min)
