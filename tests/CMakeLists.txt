@@ -157,3 +157,5 @@ set_tests_properties(docs:tutorial PROPERTIES LABELS docs TIMEOUT 900)
 # docs/breakage-kernel.md): synthetic data with known answers, about a minute on one core.
 add_test(NAME python:breakage COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/breakage/test_breakage.py)
 set_tests_properties(python:breakage PROPERTIES LABELS python TIMEOUT 900)
+add_test(NAME python:rpy_fts_shielding COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rpy_fts/test_rpy_fts_shielding.py)
+set_tests_properties(python:rpy_fts_shielding PROPERTIES LABELS python TIMEOUT 300)
