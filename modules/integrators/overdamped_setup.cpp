@@ -129,7 +129,8 @@ void Overdamped::Impl::first_use(System& s) {
   // With inertia the velocity relaxes to the mobility's in the Stokes time m/zeta: the explicit
   // scheme's equations for free draining. With a mobility that couples the particles (rpy) that
   // relaxation is not the fluid's, so it is refused rather than approximated.
-  if (inertial && !dynamic_cast<const DragRelaxation*>(&flow))
+  const bool own_drag = dynamic_cast<const DragRelaxation*>(&flow) != nullptr;  // each particle's mobility its own
+  if (inertial && !own_drag)
     throw ConfigError(inertia_mark.str(),
                       fmt::format("integrator 'overdamped' with inertia: true needs a flow with the capability '{}' "
                                   "(its mobility is each particle's own drag, as free_draining's; with rpy the "
@@ -140,7 +141,7 @@ void Overdamped::Impl::first_use(System& s) {
   // is not similar to a symmetric one. Both have eigenvalues near the imaginary axis, where BDF of
   // order 3-5 is not stable and holds the step at their time scale; order 2 is A-stable and damps
   // them (docs/integrators.md, "BDF order").
-  const bool oscillatory = inertial || !dynamic_cast<const DragRelaxation*>(&flow);
+  const bool oscillatory = inertial || !own_drag;
   order = max_order > 0 ? max_order : (oscillatory ? 2 : 5);
   if (oscillatory && order > 2)
     spdlog::warn("integrator 'overdamped': max_order {} with {}: BDF above order 2 is not stable for its modes near the "
