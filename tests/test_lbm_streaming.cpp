@@ -2,7 +2,8 @@
 // two-lattice push give the same populations bit for bit, for every storage, operator and boundary,
 // with uniform, layer and per-cell forces, after an odd and an even number of steps (the AA
 // pattern's two layouts); a checkpoint taken between its two steps resumes with either scheme; a
-// boundary whose links the opposite population does not undo is refused for the in-place sweep.
+// boundary whose links the opposite population does not undo is refused for the in-place sweep; the
+// in-place lattice's padded arrays sit apart in a page and give what unpadded ones give.
 #include "aggflow/state_archive.hpp"
 #include "modules/flow/lbm/lattice_registry.hpp"
 #include "modules/flow/lbm/solver_kernel.hpp"
@@ -13,6 +14,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 using namespace aggflow;
 using namespace aggflow::lbm;
@@ -156,4 +158,44 @@ TEST_CASE("lbm: the in-place sweep refuses a boundary whose links the opposite p
   CHECK_THROWS_WITH(make_solver(sp), Contains("boundary 'test_absorbing'") && Contains("streaming 'two_lattice'"));
   sp.streaming = Streaming::TwoLattice;
   CHECK_NOTHROW(make_solver(sp));
+}
+
+TEST_CASE("lbm: the in-place lattice's padded arrays start 3 cache lines apart in a page, and run as unpadded ones",
+          "[lbm]") {
+  for (std::size_t bytes : {std::size_t(8), std::size_t(4), std::size_t(2)}) {
+    for (std::size_t cells : {std::size_t(18720), std::size_t(128) * 128 * 128, std::size_t(200) * 200 * 200}) {
+      INFO(cells << " cells of " << bytes << " bytes");
+      const std::size_t packed = population_stride(cells, bytes, false), padded = population_stride(cells, bytes, true);
+      CHECK(packed >= cells);
+      CHECK(packed * bytes % 64 == 0);
+      CHECK(packed * bytes - cells * bytes < 64);
+      if (cells * bytes < 16 * 4096) {
+        CHECK(padded == packed);  // small arrays are not padded
+        continue;
+      }
+      CHECK(padded >= packed);
+      CHECK(padded - packed < 64 * 64 / bytes);
+      for (std::size_t i = 0; i < std::size_t(kQ); ++i)
+        CHECK(i * padded * bytes % 4096 / 64 == 3 * i);  // 19 arrays, 3 lines apart: 57 of a page's 64 lines
+    }
+  }
+  for (auto p : {Precision::Double, Precision::Single}) {
+    INFO(to_string(p));
+    SolverSpec padded_spec = spec(p, "trt", "walls", Streaming::InPlace);
+    padded_spec.grid = {40, 36, 13};  // 18,720 cells: arrays of 16 pages or more in double and single
+    SolverSpec packed_spec = padded_spec;
+    packed_spec.pad_populations = false;
+    auto padded = start(padded_spec);
+    auto packed = start(packed_spec);
+    CHECK(padded->bytes() > packed->bytes());
+    for (int k = 1; k <= 5; ++k) {
+      padded->step();
+      packed->step();
+      REQUIRE(same_state(*padded, *packed));
+    }
+    StateArchive a, b;
+    padded->save(a.root());
+    packed->save(b.root());
+    CHECK(a == b);  // a checkpoint holds the cells, not the padding
+  }
 }

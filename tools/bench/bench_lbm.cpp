@@ -4,6 +4,9 @@
 //   bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single,half] [--collision eggels_somers]
 //             [--streaming two_lattice,aa] [--reps 3] [--min-time 0.5] [--copy19] [--json FILE]
 //
+// The scheme `aa_packed` runs the in-place sweep with its population arrays unpadded
+// (SolverSpec::pad_populations off): what the padding gains. Two lattices are never padded.
+//
 // Bound: B_copy / (2 * 19 * sizeof(T)), B_copy the best STREAM-like copy rate (a[i] = b[i], counted
 // as 2 * 8 bytes per element, the STREAM convention) with the same thread count, and 2 * 19 values
 // read and written per cell update. The compiler turns that copy into memcpy, which streams its
@@ -151,7 +154,7 @@ int main(int argc, char** argv) {
     else {
       fmt::print(stderr,
                  "usage: bench_lbm [--sizes 64,128,200] [--threads 1,2] [--precision double,single,half] [--collision "
-                 "eggels_somers|bgk|trt] [--streaming two_lattice,aa] [--reps N] [--min-time S] [--copy19] [--json FILE]\n");
+                 "eggels_somers|bgk|trt] [--streaming two_lattice,aa,aa_packed] [--reps N] [--min-time S] [--copy19] [--json FILE]\n");
       return k == "--help" || k == "-h" ? 0 : 2;
     }
   }
@@ -193,7 +196,8 @@ int main(int argc, char** argv) {
           sp.grid = {n, n, n};
           sp.collision = collision;
           sp.precision = parse_precision(p);
-          sp.streaming = parse_streaming(sc);
+          sp.pad_populations = sc != "aa_packed";
+          sp.streaming = parse_streaming(sc == "aa_packed" ? "aa" : sc);
           sp.relax.omega = 1.0 / 0.8;
           sp.relax.omega_minus = trt_omega_minus(sp.relax.omega, 0.1875);
           sp.boundary.kind = "walls";

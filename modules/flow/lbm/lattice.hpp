@@ -1,6 +1,7 @@
 #pragma once
 // Lattice storage (docs/lbm.md, "Lattice"): D3Q19 populations in structure-of-arrays layout,
-// slot(i, cell) = i * n_cells + cell, cell = (z * ny + y) * nx + x. Two copies (source and
+// slot(i, cell) = i * stride + cell, cell = (z * ny + y) * nx + x, stride >= n_cells (population_stride).
+// Two copies (source and
 // destination of the fused collide-and-stream step, swapped after each step), or one for the
 // in-place sweep (solver.hpp, Streaming).
 //
@@ -101,16 +102,33 @@ class AlignedArray {
   std::size_t n_ = 0;
 };
 
+/// The distance in values between the starts of two directions' arrays: the cells rounded up to whole
+/// cache lines and, when `pad` and an array fills at least 16 pages, further lines (at most 63, a
+/// sixteenth of such an array) so that the 19 arrays start 3 lines apart modulo 4 KiB. Unpadded, a
+/// lattice of 2^k cells (and 200^3 in double) starts every array at the same offset in a page, so a
+/// cell's 19 lines fall into one set of the caches (docs/lbm.md, "Lattice").
+inline std::size_t population_stride(std::size_t cells, std::size_t value_bytes, bool pad) {
+  constexpr std::size_t kLine = 64, kLinesPerPage = 4096 / kLine, kSpacing = 3, kMinPages = 16;
+  std::size_t lines = (cells * value_bytes + kLine - 1) / kLine;
+  if (pad && lines >= kMinPages * kLinesPerPage) lines += (kSpacing + kLinesPerPage - lines % kLinesPerPage) % kLinesPerPage;
+  return lines * kLine / value_bytes;
+}
+
 /// The population arrays of a lattice: two (source and destination of a push step, swapped after each
 /// step) or one (the in-place sweep, where dst() is src()). Slots are indices into an array,
-/// slot(i, cell) = i * cells + cell.
+/// slot(i, cell) = i * stride() + cell.
 template <class Storage>
 class Populations {
  public:
   using T = typename Storage::stored_type;
   using V = typename Storage::value_type;
-  Populations(const Grid& g, bool two) : grid_(g), two_(two), a_(kQ * g.cells()), b_(two ? kQ * g.cells() : 0) {}
+  /// pad: pad the arrays of the one in-place lattice apart (population_stride); two lattices stay
+  /// packed, where padding measured slower (studies/benchmarks/lbm.md, "Padding").
+  Populations(const Grid& g, bool two, bool pad)
+      : grid_(g), two_(two), stride_(population_stride(g.cells(), sizeof(T), pad && !two)), a_(kQ * stride_),
+        b_(two ? kQ * stride_ : 0) {}
   const Grid& grid() const { return grid_; }
+  std::size_t stride() const { return stride_; }
   bool two() const { return two_; }
   T* src() { return cur_ ? b_.data() : a_.data(); }
   T* dst() { return two_ && !cur_ ? b_.data() : a_.data(); }
@@ -120,11 +138,12 @@ class Populations {
   /// naive storage needs).
   double g(std::size_t k, int i) const { return static_cast<double>(Storage::load(src()[k], i)); }
   void set_g(std::size_t k, int i, double v) { src()[k] = Storage::store(static_cast<V>(v), i); }
-  std::size_t bytes() const { return (two_ ? 2 : 1) * kQ * grid_.cells() * sizeof(T); }
+  std::size_t bytes() const { return (two_ ? 2 : 1) * kQ * stride_ * sizeof(T); }
 
  private:
   Grid grid_;
   bool two_;
+  std::size_t stride_;
   AlignedArray<T> a_, b_;
   bool cur_ = false;
 };

@@ -55,6 +55,9 @@ struct SolverSpec {
   std::string collision = "eggels_somers";  ///< name in the collision table
   Precision precision = Precision::Double;
   Streaming streaming = Streaming::InPlace;
+  /// Pad the in-place lattice's population arrays apart in the caches (population_stride in
+  /// lattice.hpp); off only to measure what the padding gains (tools/bench/bench_lbm.cpp).
+  bool pad_populations = true;
   Relaxation relax;
   BoundarySpec boundary;
   int threads = 0;  ///< 0: OpenMP default

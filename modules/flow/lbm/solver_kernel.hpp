@@ -43,19 +43,20 @@ class Solver final : public LatticeSolver {
 
  public:
   explicit Solver(const SolverSpec& spec)
-      : LatticeSolver(spec), pop_(storage(), spec.streaming == Streaming::TwoLattice), op_(spec.relax) {
+      : LatticeSolver(spec), pop_(storage(), spec.streaming == Streaming::TwoLattice, spec.pad_populations),
+        op_(spec.relax) {
     threads_ = spec.threads > 0 ? spec.threads : omp_get_max_threads();
     parallel_ = threads_ > 1 && storage_.cells() >= detail::kParallelMinCells;
     // first touch by the threads that will use the rows
-    const std::size_t n = storage_.cells();
+    const std::size_t n = storage_.cells(), ns = pop_.stride();
     P* a = pop_.src();
     P* b = pop_.two() ? pop_.dst() : nullptr;
 #pragma omp parallel for num_threads(threads_) if (parallel_) schedule(static)
     for (long long c = 0; c < static_cast<long long>(n); ++c)
       #pragma GCC unroll 19
       for (int i = 0; i < kQ; ++i) {
-        a[i * n + c] = S::store(T(0), i);
-        if (b) b[i * n + c] = S::store(T(0), i);
+        a[i * ns + c] = S::store(T(0), i);
+        if (b) b[i * ns + c] = S::store(T(0), i);
       }
   }
 
@@ -78,9 +79,10 @@ class Solver final : public LatticeSolver {
     // the step: a checkpoint resumes with either scheme.
     const std::size_t n = storage_.cells();
     const P* f = pop_.src();
-    const auto* b = reinterpret_cast<const std::uint8_t*>(f);
-    std::vector<std::uint8_t> bytes(b, b + kQ * n * sizeof(P));
-    if (swapped_)
+    std::vector<std::uint8_t> bytes(kQ * n * sizeof(P));
+    if (!swapped_)
+      for (int i = 0; i < kQ; ++i) std::memcpy(bytes.data() + i * n * sizeof(P), f + i * pop_.stride(), n * sizeof(P));
+    else
       for_each_node([&](int, int, int, std::size_t c) {
         std::size_t at[kQ];
         locate(c, at);
@@ -100,15 +102,17 @@ class Solver final : public LatticeSolver {
       throw CheckpointError(fmt::format("checkpoint: it holds the lattice rows {} to {} of {} MPI rank(s); this run holds "
                                         "rows {} to {} of {}: resume on the same number of ranks",
                                         rows[0], rows[1] - 1, rows[2], y_begin_, y_end_ - 1, comm().size()));
-    const std::size_t n = kQ * storage_.cells() * sizeof(P);
-    const auto& b = a.bytes("populations", n);
+    const std::size_t n = storage_.cells();
+    const auto& b = a.bytes("populations", kQ * n * sizeof(P));
     const auto& f = a.doubles("force_field");
     if (!f.empty() && f.size() != 3 * storage_.cells())
       throw CheckpointError("checkpoint: the lattice force field does not fit this grid");
     // The step writes every destination population, so the other buffer needs no content; it gets
     // the same values so that nothing depends on what it held.
-    std::memcpy(pop_.src(), b.data(), n);
-    if (pop_.two()) std::memcpy(pop_.dst(), b.data(), n);
+    for (int i = 0; i < kQ; ++i) {
+      std::memcpy(pop_.src() + i * pop_.stride(), b.data() + i * n * sizeof(P), n * sizeof(P));
+      if (pop_.two()) std::memcpy(pop_.dst() + i * pop_.stride(), b.data() + i * n * sizeof(P), n * sizeof(P));
+    }
     swapped_ = false;
     steps_ = a.integer("steps");
     field_ = f;
@@ -116,7 +120,7 @@ class Solver final : public LatticeSolver {
 
   void initialize(const std::function<NodeState(int, int, int)>& state) override {
     const double tau = 1.0 / spec_.relax.omega;
-    const std::size_t n = storage_.cells();
+    const std::size_t n = pop_.stride();
     swapped_ = false;
     for (int z = 0; z < storage_.nz; ++z)
       for (int y = y_begin_; y < y_end_; ++y)
@@ -236,7 +240,7 @@ class Solver final : public LatticeSolver {
   }
   void locate(std::size_t c, std::size_t* at) const {
     const Grid& g = storage_;
-    const std::size_t n = g.cells();
+    const std::size_t n = pop_.stride();
     if (!swapped_) {
       for (int i = 0; i < kQ; ++i) at[i] = i * n + c;
       return;
@@ -259,9 +263,10 @@ class Solver final : public LatticeSolver {
   /// One cell: load, collide, store (Pass K). `Wrap`: x neighbours may wrap around (first/last column).
   /// In place (Local, Swap) src is unused and dst is the one lattice.
   template <Pass K, bool Wrap, bool Field>
+  /// n: the population stride, nf: the force field's (the cells).
   [[gnu::always_inline]] inline void cell(const P* __restrict src, P* __restrict dst, std::size_t n, std::size_t c, int x, int nx,
                    const std::ptrdiff_t* off, const int* dx, const T* corr, T fx, T fy, T fz,
-                   const double* __restrict fld) const {
+                   const double* __restrict fld, std::size_t nf) const {
     T g[kQ];
     auto at = [&](int i) {
       int xx = x + dx[i];
@@ -276,8 +281,8 @@ class Solver final : public LatticeSolver {
     }
     if constexpr (Field) {
       fx += static_cast<T>(fld[c]);
-      fy += static_cast<T>(fld[n + c]);
-      fz += static_cast<T>(fld[2 * n + c]);
+      fy += static_cast<T>(fld[nf + c]);
+      fz += static_cast<T>(fld[2 * nf + c]);
     }
     op_(g, fx, fy, fz);
     // The Local step adds the link's correction where the push adds it: the stored value is the same.
@@ -292,31 +297,33 @@ class Solver final : public LatticeSolver {
   template <Pass K, bool Field>
   [[gnu::always_inline]] inline void interior_body(const P* __restrict src, P* __restrict dst, std::size_t n,
                                                    std::size_t row, int nx, const std::ptrdiff_t* off, const int* dx,
-                                                   const T* corr, T fx, T fy, T fz, const double* __restrict fld) const {
+                                                   const T* corr, T fx, T fy, T fz, const double* __restrict fld,
+                                                   std::size_t nf) const {
 #pragma omp simd
-    for (int x = 1; x < nx - 1; ++x) cell<K, false, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld);
+    for (int x = 1; x < nx - 1; ++x)
+      cell<K, false, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld, nf);
   }
   template <Pass K, bool Field>
   void interior(const P* __restrict src, P* __restrict dst, std::size_t n, std::size_t row, int nx,
                 const std::ptrdiff_t* off, const int* dx, const T* corr, T fx, T fy, T fz,
-                const double* __restrict fld) const {
-    interior_body<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
+                const double* __restrict fld, std::size_t nf) const {
+    interior_body<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld, nf);
   }
   /// The same compiled for AVX2 + FMA, chosen at run time when the CPU has them.
   template <Pass K, bool Field>
   __attribute__((target("avx2,fma"))) void interior_avx2(const P* __restrict src, P* __restrict dst, std::size_t n,
                                                         std::size_t row, int nx, const std::ptrdiff_t* off,
                                                         const int* dx, const T* corr, T fx, T fy, T fz,
-                                                        const double* __restrict fld) const {
-    interior_body<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
+                                                        const double* __restrict fld, std::size_t nf) const {
+    interior_body<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld, nf);
   }
 
   /// And for AVX-512 (512-bit vectors).
   template <Pass K, bool Field>
   __attribute__((target("avx512f,avx512vl,avx512dq,avx2,fma,prefer-vector-width=512"))) void interior_avx512(
       const P* __restrict src, P* __restrict dst, std::size_t n, std::size_t row, int nx, const std::ptrdiff_t* off,
-      const int* dx, const T* corr, T fx, T fy, T fz, const double* __restrict fld) const {
-    interior_body<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
+      const int* dx, const T* corr, T fx, T fy, T fz, const double* __restrict fld, std::size_t nf) const {
+    interior_body<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld, nf);
   }
 
   template <Pass K, bool Field>
@@ -353,7 +360,7 @@ class Solver final : public LatticeSolver {
   /// Pack the rows of the plan and send them to the neighbours.
   void start_halo(const P* f, const HaloPlan& h) {
     const Grid& g = storage_;
-    const std::size_t n = g.cells(), nx = static_cast<std::size_t>(g.nx);
+    const std::size_t n = pop_.stride(), nx = static_cast<std::size_t>(g.nx);
     auto pack = [&](const std::vector<HaloRow>& list, int row, std::vector<P>& buf) {
       buf.resize(list.size() * nx);
       for (std::size_t k = 0; k < list.size(); ++k)
@@ -374,7 +381,7 @@ class Solver final : public LatticeSolver {
   void finish_halo(P* f, const HaloPlan& h) {
     comm().finish_exchange();
     const Grid& g = storage_;
-    const std::size_t n = g.cells(), nx = static_cast<std::size_t>(g.nx);
+    const std::size_t n = pop_.stride(), nx = static_cast<std::size_t>(g.nx);
     auto unpack = [&](const std::vector<HaloRow>& list, int row, const std::vector<P>& buf) {
       for (std::size_t k = 0; k < list.size(); ++k)
         std::memcpy(f + list[k].direction * n + g.index(0, row, list[k].z), buf.data() + k * nx, nx * sizeof(P));
@@ -387,7 +394,7 @@ class Solver final : public LatticeSolver {
   template <Pass K, bool Field>
   void sweep(const P* __restrict src, P* __restrict dst, const double* fld, int y_lo, int y_hi) {
     const Grid g = storage_;
-    const std::size_t n = g.cells();
+    const std::size_t n = pop_.stride(), nf = g.cells();
     const int nx = g.nx, nz = g.nz;
 #pragma omp parallel for collapse(2) num_threads(threads_) if (parallel_) schedule(static)
     for (int z = 0; z < nz; ++z)
@@ -411,17 +418,18 @@ class Solver final : public LatticeSolver {
           fz = static_cast<T>(uniform_force_[2] + layer_force_[z][2]);
         }
         if (nx < 3) {
-          for (int x = 0; x < nx; ++x) cell<K, true, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld);
+          for (int x = 0; x < nx; ++x)
+            cell<K, true, Field>(src, dst, n, row + x, x, nx, off, dx, corr, fx, fy, fz, fld, nf);
           continue;
         }
-        cell<K, true, Field>(src, dst, n, row, 0, nx, off, dx, corr, fx, fy, fz, fld);
+        cell<K, true, Field>(src, dst, n, row, 0, nx, off, dx, corr, fx, fy, fz, fld, nf);
         if (use_avx512_)
-          interior_avx512<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
+          interior_avx512<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld, nf);
         else if (use_avx2_)
-          interior_avx2<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
+          interior_avx2<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld, nf);
         else
-          interior<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld);
-        cell<K, true, Field>(src, dst, n, row + nx - 1, nx - 1, nx, off, dx, corr, fx, fy, fz, fld);
+          interior<K, Field>(src, dst, n, row, nx, off, dx, corr, fx, fy, fz, fld, nf);
+        cell<K, true, Field>(src, dst, n, row + nx - 1, nx - 1, nx, off, dx, corr, fx, fy, fz, fld, nf);
       }
   }
 
