@@ -136,7 +136,8 @@ TEST_CASE("lbm_ibm under mpirun: every coupling validation case on 2 and 4 ranks
 TEST_CASE("lbm_ibm under mpirun: the reduced aggregate run on 2 and 4 ranks is one rank's, bit for bit", "[ibm][mpi]") {
   if (!mpirun_usable()) return;
   const fs::path d = aggflow::test::unique_temp_dir("lbm-ibm-mpi");
-  // 72 rows along y: 36 or 18 per rank; markers' stencils straddle the slab faces
+  // 72 rows along y, slabs sized by the nodes and the markers (the aggregate's slabs are thinner);
+  // markers' stencils straddle the slab faces
   const std::string args = kSource + "/configs/lbm-ibm-aggregate-reduced.yaml --set run.duration_strain=0.002 "
                                      "--set run.sample_interval_strain=0.0005 --set flow.field_interval=100";
   run_on(1, args, d / "1");
@@ -156,8 +157,24 @@ TEST_CASE("lbm_ibm under mpirun: the reduced aggregate run on 2 and 4 ranks is o
           dataset(out / "fluid-perturbation.h5", "fields/step_000000100/perturbation"));
     const auto s = summary(out);
     CHECK(s["df_final"] == summary(d / "1")["df_final"]);
-    CHECK(s["lbm"]["mpi"]["slab_rows"].size() == static_cast<std::size_t>(k));
+    const std::vector<int> rows = s["lbm"]["mpi"]["slab_rows"];
+    REQUIRE(rows.size() == static_cast<std::size_t>(k));
+    if (k == 4) {  // the two slabs through the aggregate (at the centre) are thinner than even ones
+      CHECK(rows[1] < 18);
+      CHECK(rows[2] < 18);
+    }
   }
+  // The markers per rank: more even with the slabs sized by them than with even slabs.
+  run_on(4, args + " --set flow.slab_marker_cost=0", d / "even");
+  auto spread = [](const nlohmann::json& s) {
+    const std::vector<double> m = s["ibm"]["mpi"]["markers_mean"];
+    return *std::max_element(m.begin(), m.end()) / *std::min_element(m.begin(), m.end());
+  };
+  const std::vector<int> even_rows = summary(d / "even")["lbm"]["mpi"]["slab_rows"];
+  CHECK(even_rows == std::vector<int>{18, 18, 18, 18});
+  CHECK(spread(summary(d / "4")) < 0.5 * spread(summary(d / "even")));
+  CHECK(slurp(d / "1" / "timeseries.csv") == slurp(d / "even" / "timeseries.csv"));
+  CHECK(summary(d / "1")["ibm"].contains("marker_cost_nodes_measured"));
   // an uneven split given in the config, and one that does not fit
   run_on(2, args + " --set flow.slab_rows=[30,42]", d / "uneven");
   CHECK(slurp(d / "1" / "timeseries.csv") == slurp(d / "uneven" / "timeseries.csv"));

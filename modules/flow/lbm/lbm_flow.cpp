@@ -2,6 +2,7 @@
 
 #include "aggflow/error.hpp"
 #include "modules/flow/lbm/lattice_registry.hpp"
+#include "modules/flow/lbm/slab_partition.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -106,7 +107,6 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
     return static_cast<int>(n);
   };
   Grid grid{n_of("nx", 0), n_of("ny", 1), n_of("nz", 2)};
-  const Slab slab = make_slab(*scene.comm, grid);
   if (const double gib = 2.0 * 19 * 8 * static_cast<double>(grid.cells()) / scene.comm->size() / 1073741824.0,
       have = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE)) / 1073741824.0;
       have > 0 && gib > have)
@@ -177,7 +177,8 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
                  "short of its steady state (Couette start-up 2.8 %, Poiseuille 4.1 %; the IBM drag and torque "
                  "cases within 0.1 % of double; docs/lbm.md, \"Precision\"); use 'single' where that matters");
   }
-  // solver
+  // solver (the slabs after the units: a row's work may depend on them)
+  const Slab slab = make_slab(*scene.comm, grid);
   SolverSpec spec;
   spec.grid = grid;
   spec.slab = slab;
@@ -232,7 +233,12 @@ Slab LbmFlow::make_slab(const Communicator& comm, const Grid& grid) {
     if (grid.ny < k)
       throw ConfigError("flow", fmt::format("lbm: {} lattice rows along y cannot be split over {} MPI ranks (each rank "
                                             "holds at least one row); use fewer ranks or a larger flow.ny", grid.ny, k));
-    for (int r = 0; r < k; ++r) n[r] = grid.ny / k + (r < grid.ny % k ? 1 : 0);
+    n = equal_slabs(grid.ny, k);
+    if (row_work_) {
+      const std::vector<double> w = row_work_(units_, grid);
+      if (static_cast<int>(w.size()) != grid.ny) throw Error("lbm: the work per row does not cover the lattice rows");
+      n = balanced_slabs(w, k);
+    }
   } else {
     const std::string at = p_.item("slab_rows")->mark.str();
     if (static_cast<int>(rows.size()) != k)

@@ -19,6 +19,7 @@
 #include "modules/flow/lbm/units.hpp"
 #include "modules/flow/lbm/validation.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -64,6 +65,11 @@ class LbmFlow final : public FlowModel {
   nlohmann::json validation_result() const;
   /// The rows along y each rank holds (rank order), when the lattice is split; else empty.
   const std::vector<int>& slab_rows() const { return slab_rows_; }
+  /// The work of each lattice row along y (one value per row of the whole grid, from the units and the
+  /// grid), by which setup sizes the slabs when the lattice is split and flow.slab_rows is not given;
+  /// unset, the rows are split evenly. Set before setup (the immersed boundary adds its markers).
+  using RowWork = std::function<std::vector<double>(const UnitMap&, const Grid&)>;
+  void set_row_work(RowWork f) { row_work_ = std::move(f); }
 
  private:
   /// The rows of each rank when the run has several (setup), else nothing.
@@ -78,6 +84,7 @@ class LbmFlow final : public FlowModel {
   std::unique_ptr<FieldWriter> writer_;
   Region field_region_;
   std::vector<int> slab_rows_;  ///< rows per rank (summary), empty on one rank
+  RowWork row_work_;
   FrameIndex saved_frames_;  ///< the field file's frames at the checkpoint, until open_files(true)
   std::shared_ptr<const LatticeBoundary> boundary_;  ///< of `boundary`
   double wall_u_lat_ = 0;

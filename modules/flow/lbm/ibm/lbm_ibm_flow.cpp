@@ -77,6 +77,12 @@ void LbmIbmFlow::declare(ParamDecl& d) {
                                          "rest kept owed: below 1 a low-pass that damps the bond forces' jitter at the "
                                          "lattice step while passing their steady part in full (docs/ibm.md)")
       .positive().max(1.0);
+  d.real("slab_marker_cost", 30.0, "1", "under mpirun without flow.slab_rows: the slabs are sized so that every rank "
+                                        "gets about the same lattice nodes plus this many node updates per marker "
+                                        "whose stencil reaches its rows, at the start (summary.json "
+                                        "ibm.marker_cost_nodes_measured gives a run's own value; docs/ibm.md, \"Slabs "
+                                        "sized by the markers\"); 0: equal rows")
+      .non_negative();
   d.boolean("fixed", false, "hold every particle at rest (validation: the force and torque on fixed spheres)");
   d.string("ibm_validation", "none", "validation case written to summary.json: sphere_drag (fixed sphere in a "
                                      "periodic array, body force), sphere_torque (fixed sphere in shear), sphere_spin "
@@ -128,7 +134,12 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                                        "(flow.aggregate_reynolds_max); lower flow.lattice_speedup (now {:.4g})",
                                        re_a, cloud_radius, p_.real("aggregate_reynolds_max"), speedup_));
   }
+  // Split over ranks: the slabs are sized by the lattice nodes and the markers of the particles as
+  // they start (docs/ibm.md, "Slabs sized by the markers").
+  if (const double cost = p_.real("slab_marker_cost"); cost > 0.0 && scene.comm && scene.comm->size() > 1)
+    lbm_->set_row_work([this, &s, cost](const UnitMap& u, const Grid& g) { return row_work(s, u, g, cost); });
   lbm_->setup(model_scene_, s);
+  lbm_->set_row_work(nullptr);
   const UnitMap& units = lbm_->units();
   domain_ = stencil_domain(lbm_->solver());
   // Every sphere starts inside the box (centred on the origin): an aggregate larger than the lattice
@@ -150,7 +161,7 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
   // The interface's radius offset depends on tau (docs/ibm.md, "Retraction and tau"): by default the
   // shell is retracted by the offset measured at this tau; a retraction given in the config is used
   // as it is, with a warning when it leaves the hydrodynamic radius visibly off Rp.
-  retraction_ = p_.has("retraction") ? p_.real("retraction") : hydrodynamic_offset_dx(units.tau);
+  retraction_ = retraction_at(units.tau);
   radius_error_dx_ = hydrodynamic_offset_dx(units.tau) - retraction_;
   if (std::abs(radius_error_dx_) > 0.05 && log_)
     log_->warn("lbm_ibm: at tau = {:.4g} the spheres' hydrodynamic radius is about Rp {:+.2f} dx ({:+.1f} % of Rp; "
@@ -158,8 +169,7 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                "leave flow.retraction out (it then follows tau) or set it to {:.2f} (docs/ibm.md, \"Retraction and tau\")",
                units.tau, radius_error_dx_, 100.0 * radius_error_dx_ / r_lat_, hydrodynamic_offset_dx(units.tau), retraction_,
                hydrodynamic_offset_dx(units.tau));
-  shells_ = particle_shells(r_lat_, p_.real("marker_spacing"), retraction_,
-                            static_cast<int>(p_.integer("inner_layers")), p_.str("marker_distribution"));
+  shells_ = shells_at(r_lat_, retraction_);
   // One particle's markers; the markers of particle p are p's copy of them, global marker p * M + t.
   template_.clear();
   template_extent_y_ = 0;
@@ -208,6 +218,32 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
                "lattice_speedup {}, lattice Re_p = {:.3g}, {} DEM steps per lattice step",
                r_lat_, shells_.size(), template_.size(), shells_[0].area, speedup_, re_p,
                units.substeps);
+}
+
+double LbmIbmFlow::retraction_at(double tau) const {
+  return p_.has("retraction") ? p_.real("retraction") : hydrodynamic_offset_dx(tau);
+}
+
+std::vector<MarkerShell> LbmIbmFlow::shells_at(double r_lat, double retraction) const {
+  return particle_shells(r_lat, p_.real("marker_spacing"), retraction, static_cast<int>(p_.integer("inner_layers")),
+                         p_.str("marker_distribution"));
+}
+
+std::vector<double> LbmIbmFlow::row_work(const ParticleState& s, const UnitMap& units, const Grid& g, double cost) const {
+  // A row's nodes, plus `cost` per marker spread over the three rows of its stencil (place_markers
+  // puts the markers of particle p at its lattice centre plus the template's offsets).
+  std::vector<double> w(static_cast<std::size_t>(g.ny), static_cast<double>(g.nx) * g.nz);
+  const double r_lat = phys_.particle_radius / units.dx;
+  const std::vector<MarkerShell> shells = shells_at(r_lat, retraction_at(units.tau));
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const double yc = s.x[p].y() / units.dx + 0.5 * g.ny - 0.5;
+    for (const auto& shell : shells)
+      for (const auto& offset : shell.offsets) {
+        const int first = roma_stencil(yc + offset.y()).first;
+        for (int k = 0; k < 3; ++k) w[static_cast<std::size_t>(wrap(first + k, g.ny))] += cost / 3.0;
+      }
+  }
+  return w;
 }
 
 void LbmIbmFlow::couple(const ParticleState& s) {
@@ -915,6 +951,12 @@ void LbmIbmFlow::summary(nlohmann::json& j) const {
   for (const auto& s : shells_)
     b["shells"].push_back({{"radius_dx", s.radius}, {"markers", s.offsets.size()}, {"area_dx2", s.area}});
   b["markers_total"] = particles_ * template_.size();
+  b["slab_marker_cost"] = p_.real("slab_marker_cost");
+  // On one rank: the IBM's wall time per marker over the lattice's per node, the slab_marker_cost that
+  // would balance this run (both with the run's threads).
+  if (!domain_.split && t_lattice_ > 0 && particles_ * template_.size() > 0)
+    b["marker_cost_nodes_measured"] = (t_ibm_ / static_cast<double>(particles_ * template_.size())) /
+                                      (t_lattice_ / static_cast<double>(lbm_->solver().grid().cells()));
   b["forcing_iterations"] = iterations_;
   b["retraction_dx"] = retraction_;
   b["retraction_source"] = p_.has("retraction") ? "flow.retraction" : "measured offset at this tau";

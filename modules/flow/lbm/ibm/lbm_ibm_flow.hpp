@@ -152,6 +152,13 @@ class LbmIbmFlow final : public FlowModel {
   std::unique_ptr<PerturbationWriter> pert_;
   FrameIndex saved_perturbation_;  ///< the perturbation file's frames at the checkpoint, until open_files(true)
   std::filesystem::path out_dir_;
+  /// The shell retraction (dx) at a relaxation time: flow.retraction, or the offset measured there.
+  double retraction_at(double tau) const;
+  /// The marker shells of a particle of r_lat lattice spacings.
+  std::vector<MarkerShell> shells_at(double r_lat, double retraction) const;
+  /// The work of each lattice row along y with the particles at s: nodes plus `cost` per marker
+  /// (LbmFlow::set_row_work).
+  std::vector<double> row_work(const ParticleState& s, const UnitMap& units, const Grid& g, double cost) const;
   std::vector<MarkerShell> shells_;
   std::vector<TemplateMarker> template_;  ///< one particle's markers
   double template_extent_y_ = 0;           ///< largest |r_M . e_y| of template_
