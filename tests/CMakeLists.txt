@@ -159,3 +159,5 @@ add_test(NAME python:breakage COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_D
 set_tests_properties(python:breakage PROPERTIES LABELS python TIMEOUT 900)
 add_test(NAME python:rpy_fts_shielding COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rpy_fts/test_rpy_fts_shielding.py)
 set_tests_properties(python:rpy_fts_shielding PROPERTIES LABELS python TIMEOUT 300)
+add_test(NAME python:ibm_ownership COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slab_model/test_ibm_ownership.py)
+set_tests_properties(python:ibm_ownership PROPERTIES LABELS python TIMEOUT 120)

@@ -159,10 +159,9 @@ TEST_CASE("lbm_ibm under mpirun: the reduced aggregate run on 2 and 4 ranks is o
     CHECK(s["df_final"] == summary(d / "1")["df_final"]);
     const std::vector<int> rows = s["lbm"]["mpi"]["slab_rows"];
     REQUIRE(rows.size() == static_cast<std::size_t>(k));
-    if (k == 4) {  // the two slabs through the aggregate (at the centre) are thinner than even ones
-      CHECK(rows[1] < 18);
-      CHECK(rows[2] < 18);
-    }
+    // the two slabs through the aggregate (at the centre) are thinner than even ones; the model
+    // tools/bench/ibm_ownership.py gives the same rows (tests/slab_model)
+    if (k == 4) CHECK(rows == std::vector<int>{27, 8, 9, 28});
   }
   // The markers per rank: more even with the slabs sized by them than with even slabs.
   run_on(4, args + " --set flow.slab_marker_cost=0", d / "even");

@@ -1,5 +1,6 @@
 // The split of a lattice's rows into slabs (docs/lbm.md, "Across machines with MPI"): balanced_slabs
-// against every split by brute force on small cases, and the even split it leaves to equal_slabs.
+// against every split by brute force on small cases, with a work per row and with the immersed
+// boundary's kind of cost (a marker counts once on each slab its stencil reaches), and the even split.
 #include "modules/flow/lbm/slab_partition.hpp"
 
 #include <catch2/catch.hpp>
@@ -34,6 +35,24 @@ double best_by_brute_force(const std::vector<double>& w, std::size_t from, int k
   return best;
 }
 
+/// The same for a cost of any slab.
+double best_by_brute_force(int ny, const SlabCost& cost, int from, int k) {
+  if (k == 1) return cost(from, ny);
+  double best = INFINITY;
+  for (int end = from + 1; end + (k - 1) <= ny; ++end) best = std::min(best, std::max(cost(from, end), best_by_brute_force(ny, cost, end, k - 1)));
+  return best;
+}
+
+double largest_slab(const SlabCost& cost, const std::vector<int>& n) {
+  double worst = 0;
+  int y = 0;
+  for (int rows : n) {
+    worst = std::max(worst, cost(y, y + rows));
+    y += rows;
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("lbm: balanced slabs have the least largest work of any split, one row or more each", "[lbm]") {
@@ -62,6 +81,26 @@ TEST_CASE("lbm: balanced slabs have the least largest work of any split, one row
   CHECK(n[3] > 18);
   CHECK(equal_slabs(72, 4) == std::vector<int>{18, 18, 18, 18});
   CHECK(equal_slabs(10, 4) == std::vector<int>{3, 3, 2, 2});
+  // The immersed boundary's cost: a row's nodes plus, per marker, c once on every slab its 3-row
+  // stencil reaches: it grows with the slab but is no sum over rows.
+  for (int trial = 0; trial < 100; ++trial) {
+    const int ny = 3 + trial % 10, k = 1 + trial % std::min(ny, 4);
+    std::vector<int> first(static_cast<std::size_t>(5 + trial % 20));
+    std::uniform_int_distribution<int> row(0, ny - 3);
+    for (auto& f : first) f = row(rng);
+    const double c = 0.5 * (trial % 7);
+    const SlabCost cost = [&](int b, int e) {
+      double sum = 4.0 * (e - b);
+      for (int f : first) sum += f + 2 >= b && f < e ? c : 0.0;
+      return sum;
+    };
+    INFO("trial " << trial << " ny " << ny << " k " << k);
+    const std::vector<int> split = balanced_slabs(ny, k, cost);
+    REQUIRE(split.size() == static_cast<std::size_t>(k));
+    CHECK(std::accumulate(split.begin(), split.end(), 0) == ny);
+    CHECK(*std::min_element(split.begin(), split.end()) >= 1);
+    CHECK(largest_slab(cost, split) <= best_by_brute_force(ny, cost, 0, k) * (1 + 1e-11));
+  }
   CHECK_THROWS(balanced_slabs({1.0, 2.0}, 3));
   CHECK_THROWS(balanced_slabs({1.0, -2.0}, 1));
 }

@@ -8,9 +8,10 @@
 # (oversubscribed, for correctness only) 4 ranks x 1 thread; weak scaling with 128 x 64 x 128 nodes
 # per rank; and the reduced LBM+IBM aggregate run (configs/lbm-ibm-aggregate-reduced.yaml, strain
 # 0.01) on 1 rank x 1 and 2 threads, 2 ranks and 4 ranks (oversubscribed on 2 cores), the last with
-# even slabs and with slabs that share the aggregate's markers out (slab_rows [31, 5, 5, 31]): the
-# IBM's cost per rank (CPU time of the coupling, its communication excluded, so that ranks sharing a
-# core are not charged for each other) and its markers. `--only ibm` runs the IBM rows alone. Every
+# the slabs sized by the nodes and the markers (the default) and with even slabs (slab_marker_cost 0):
+# the IBM's cost per rank (CPU time of the coupling, its communication excluded, so that ranks sharing
+# a core are not charged for each other), its markers, and each rank's work per lattice step (its
+# nodes at the one-rank run's lattice cost per node, plus its IBM CPU time). `--only ibm` runs the IBM rows alone. Every
 # figure of a table comes from the same invocation (one machine, one moment). Writes
 # OUTDIR/mpi_scaling.md (tables) and OUTDIR/mpi_scaling.json.
 set -euo pipefail
@@ -66,7 +67,7 @@ for kt in "1 1" "1 2" "2 1" "4 1"; do
   set -- $kt
   run "ibm-${1}x$2" "$1" "$2" "${ibm[@]}"
 done
-run "ibm-4x1-balanced" 4 1 "${ibm[@]}" --set 'flow.slab_rows=[31,5,5,31]'
+run "ibm-4x1-even" 4 1 "${ibm[@]}" --set flow.slab_marker_cost=0
 
 python3 - "$out" "$only" <<'PY'
 import json, os, platform, subprocess, sys
@@ -105,10 +106,16 @@ lines.append("")
 lines.append("IBM CPU: CPU seconds of the coupling per lattice step, its exchanges and reductions excluded; "
              "per rank: the busiest rank's, and every rank's. Markers: the mean number a rank works on.")
 lines.append("")
+lines.append("Work: a rank's nodes at the one-rank run's lattice seconds per node, plus its IBM CPU seconds, per "
+             "lattice step; the busiest rank's sets the step when every rank has its own core.")
+lines.append("")
 lines.append("| run | ranks x threads | slab rows | lattice s per lattice step (rank 0) | IBM wall s per lattice step (rank 0) "
-             "| IBM CPU s per lattice step, busiest rank | IBM CPU s per lattice step, every rank | markers per rank | wall s |")
-lines.append("|---|---|---|---|---|---|---|---|---|")
-names = ("ibm-1x1", "ibm-1x2", "ibm-2x1", "ibm-4x1", "ibm-4x1-balanced")
+             "| IBM CPU s per lattice step, busiest rank | IBM CPU s per lattice step, every rank | markers per rank "
+             "| work s per lattice step, busiest rank | wall s |")
+lines.append("|---|---|---|---|---|---|---|---|---|---|")
+names = ("ibm-1x1", "ibm-1x2", "ibm-2x1", "ibm-4x1", "ibm-4x1-even")
+one = load("ibm-1x1")
+node_s = one["ibm"]["cost_per_lattice_step_s"]["lattice"] / (one["lbm"]["grid"][0] * one["lbm"]["grid"][1] * one["lbm"]["grid"][2])
 for n in names:
     s = load(n)
     k = s["lbm"].get("mpi", {}).get("ranks", 1)
@@ -117,11 +124,15 @@ for n in names:
     m = s["ibm"].get("mpi", {})
     cpus = [t / steps for t in m.get("ibm_cpu_s", [s["ibm"]["timing_s"]["ibm_cpu"]])]
     markers = m.get("markers_mean", [s["ibm"]["markers_total"]])
-    rows = "/".join(str(r) for r in s["lbm"].get("mpi", {}).get("slab_rows", [s["lbm"]["grid"][1]]))
+    slab = s["lbm"].get("mpi", {}).get("slab_rows", [s["lbm"]["grid"][1]])
+    rows = "/".join(str(r) for r in slab)
+    g = s["lbm"]["grid"]
+    work = [r * g[0] * g[2] * node_s + t for r, t in zip(slab, cpus)]
     lines.append(f"| {n} | {k} x {s['threads']} | {rows} | {c['lattice']:.4f} | {c['ibm']:.4f} | {max(cpus):.4f} | "
-                 f"{', '.join(f'{t:.4f}' for t in cpus)} | {', '.join(f'{x:.0f}' for x in markers)} | {s['wall_time_s']:.1f} |")
+                 f"{', '.join(f'{t:.4f}' for t in cpus)} | {', '.join(f'{x:.0f}' for x in markers)} | {max(work):.4f} "
+                 f"| {s['wall_time_s']:.1f} |")
     data[n] = {"ranks": k, "mlups": s["mlups"], "cost": c, "ibm_cpu_per_step": cpus, "markers": markers,
-               "wall_s": s["wall_time_s"], "df_final": s["df_final"]}
+               "slab_rows": slab, "work_per_step": work, "wall_s": s["wall_time_s"], "df_final": s["df_final"]}
 same = len({data[n]["df_final"] for n in names}) == 1
 lines.append("")
 lines.append(f"Df at the end identical on every layout: {same}.")

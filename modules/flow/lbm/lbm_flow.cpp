@@ -2,7 +2,6 @@
 
 #include "aggflow/error.hpp"
 #include "modules/flow/lbm/lattice_registry.hpp"
-#include "modules/flow/lbm/slab_partition.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -234,11 +233,7 @@ Slab LbmFlow::make_slab(const Communicator& comm, const Grid& grid) {
       throw ConfigError("flow", fmt::format("lbm: {} lattice rows along y cannot be split over {} MPI ranks (each rank "
                                             "holds at least one row); use fewer ranks or a larger flow.ny", grid.ny, k));
     n = equal_slabs(grid.ny, k);
-    if (row_work_) {
-      const std::vector<double> w = row_work_(units_, grid);
-      if (static_cast<int>(w.size()) != grid.ny) throw Error("lbm: the work per row does not cover the lattice rows");
-      n = balanced_slabs(w, k);
-    }
+    if (slab_work_) n = balanced_slabs(grid.ny, k, slab_work_(units_, grid));
   } else {
     const std::string at = p_.item("slab_rows")->mark.str();
     if (static_cast<int>(rows.size()) != k)

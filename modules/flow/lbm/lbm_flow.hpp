@@ -15,6 +15,7 @@
 
 #include "aggflow/components.hpp"
 #include "modules/flow/lbm/field_output.hpp"
+#include "modules/flow/lbm/slab_partition.hpp"
 #include "modules/flow/lbm/solver.hpp"
 #include "modules/flow/lbm/units.hpp"
 #include "modules/flow/lbm/validation.hpp"
@@ -65,11 +66,11 @@ class LbmFlow final : public FlowModel {
   nlohmann::json validation_result() const;
   /// The rows along y each rank holds (rank order), when the lattice is split; else empty.
   const std::vector<int>& slab_rows() const { return slab_rows_; }
-  /// The work of each lattice row along y (one value per row of the whole grid, from the units and the
-  /// grid), by which setup sizes the slabs when the lattice is split and flow.slab_rows is not given;
-  /// unset, the rows are split evenly. Set before setup (the immersed boundary adds its markers).
-  using RowWork = std::function<std::vector<double>(const UnitMap&, const Grid&)>;
-  void set_row_work(RowWork f) { row_work_ = std::move(f); }
+  /// The work of a slab of rows (slab_partition.hpp), made from the units and the grid, by which
+  /// setup sizes the slabs when the lattice is split and flow.slab_rows is not given; unset, the rows
+  /// are split evenly. Set before setup (the immersed boundary adds its markers).
+  using SlabWork = std::function<SlabCost(const UnitMap&, const Grid&)>;
+  void set_slab_work(SlabWork f) { slab_work_ = std::move(f); }
 
  private:
   /// The rows of each rank when the run has several (setup), else nothing.
@@ -84,7 +85,7 @@ class LbmFlow final : public FlowModel {
   std::unique_ptr<FieldWriter> writer_;
   Region field_region_;
   std::vector<int> slab_rows_;  ///< rows per rank (summary), empty on one rank
-  RowWork row_work_;
+  SlabWork slab_work_;
   FrameIndex saved_frames_;  ///< the field file's frames at the checkpoint, until open_files(true)
   std::shared_ptr<const LatticeBoundary> boundary_;  ///< of `boundary`
   double wall_u_lat_ = 0;

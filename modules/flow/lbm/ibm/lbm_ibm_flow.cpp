@@ -137,9 +137,9 @@ void LbmIbmFlow::setup(const Scene& scene, const ParticleState& s) {
   // Split over ranks: the slabs are sized by the lattice nodes and the markers of the particles as
   // they start (docs/ibm.md, "Slabs sized by the markers").
   if (const double cost = p_.real("slab_marker_cost"); cost > 0.0 && scene.comm && scene.comm->size() > 1)
-    lbm_->set_row_work([this, &s, cost](const UnitMap& u, const Grid& g) { return row_work(s, u, g, cost); });
+    lbm_->set_slab_work([this, &s, cost](const UnitMap& u, const Grid& g) { return slab_cost(s, u, g, cost); });
   lbm_->setup(model_scene_, s);
-  lbm_->set_row_work(nullptr);
+  lbm_->set_slab_work(nullptr);
   const UnitMap& units = lbm_->units();
   domain_ = stencil_domain(lbm_->solver());
   // Every sphere starts inside the box (centred on the origin): an aggregate larger than the lattice
@@ -229,21 +229,51 @@ std::vector<MarkerShell> LbmIbmFlow::shells_at(double r_lat, double retraction) 
                          p_.str("marker_distribution"));
 }
 
-std::vector<double> LbmIbmFlow::row_work(const ParticleState& s, const UnitMap& units, const Grid& g, double cost) const {
-  // A row's nodes, plus `cost` per marker spread over the three rows of its stencil (place_markers
-  // puts the markers of particle p at its lattice centre plus the template's offsets).
-  std::vector<double> w(static_cast<std::size_t>(g.ny), static_cast<double>(g.nx) * g.nz);
+SlabCost LbmIbmFlow::slab_cost(const ParticleState& s, const UnitMap& units, const Grid& g, double cost) const {
+  // What place_markers gives a rank whose slab is the rows [b, e): the markers with a stencil row
+  // there, and every marker of the particles whose centre row is there. Per particle: prefix counts
+  // of its markers by the first row of their stencil (rows first .. first + 2; by_first[f + 3] counts
+  // first <= f), and apart the few whose stencil wraps around y.
+  struct Particle {
+    int owner_row;
+    std::vector<int> by_first;  // prefix counts, size ny + 3
+    std::vector<int> wrapping;  // first rows of the markers whose stencil wraps around y
+    int markers;
+  };
+  const int ny = g.ny;
   const double r_lat = phys_.particle_radius / units.dx;
   const std::vector<MarkerShell> shells = shells_at(r_lat, retraction_at(units.tau));
+  auto parts = std::make_shared<std::vector<Particle>>();
   for (std::size_t p = 0; p < s.size(); ++p) {
-    const double yc = s.x[p].y() / units.dx + 0.5 * g.ny - 0.5;
+    const double yc = s.x[p].y() / units.dx + 0.5 * ny - 0.5;
+    Particle q{wrap(static_cast<int>(std::lround(yc)), ny), std::vector<int>(static_cast<std::size_t>(ny) + 3, 0), {}, 0};
     for (const auto& shell : shells)
       for (const auto& offset : shell.offsets) {
         const int first = roma_stencil(yc + offset.y()).first;
-        for (int k = 0; k < 3; ++k) w[static_cast<std::size_t>(wrap(first + k, g.ny))] += cost / 3.0;
+        ++q.markers;
+        if (first < 0 || first + 2 >= ny) q.wrapping.push_back(first);
+        else ++q.by_first[static_cast<std::size_t>(first) + 3];
       }
+    for (std::size_t k = 1; k < q.by_first.size(); ++k) q.by_first[k] += q.by_first[k - 1];
+    parts->push_back(std::move(q));
   }
-  return w;
+  const double nodes_per_row = static_cast<double>(g.nx) * g.nz;
+  return [parts, ny, cost, nodes_per_row](int b, int e) {
+    long long markers = 0;
+    for (const Particle& q : *parts) {
+      // stencils that reach [b, e): first in [b - 2, e - 1], clipped to 0 .. ny - 3 (the others wrap)
+      const int lo = std::max(b - 2, 0), hi = std::min(e - 1, ny - 3);
+      int touching = hi >= lo ? q.by_first[static_cast<std::size_t>(hi) + 3] - q.by_first[static_cast<std::size_t>(lo) + 2] : 0;
+      for (int first : q.wrapping)
+        for (int k = 0; k < 3; ++k)
+          if (const int y = wrap(first + k, ny); y >= b && y < e) {
+            ++touching;
+            break;
+          }
+      markers += q.owner_row >= b && q.owner_row < e ? q.markers : touching;
+    }
+    return nodes_per_row * (e - b) + cost * static_cast<double>(markers);
+  };
 }
 
 void LbmIbmFlow::couple(const ParticleState& s) {

@@ -156,9 +156,9 @@ class LbmIbmFlow final : public FlowModel {
   double retraction_at(double tau) const;
   /// The marker shells of a particle of r_lat lattice spacings.
   std::vector<MarkerShell> shells_at(double r_lat, double retraction) const;
-  /// The work of each lattice row along y with the particles at s: nodes plus `cost` per marker
-  /// (LbmFlow::set_row_work).
-  std::vector<double> row_work(const ParticleState& s, const UnitMap& units, const Grid& g, double cost) const;
+  /// The work of a slab with the particles at s: its nodes plus `cost` per marker that place_markers
+  /// gives the slab's rank (LbmFlow::set_slab_work).
+  SlabCost slab_cost(const ParticleState& s, const UnitMap& units, const Grid& g, double cost) const;
   std::vector<MarkerShell> shells_;
   std::vector<TemplateMarker> template_;  ///< one particle's markers
   double template_extent_y_ = 0;           ///< largest |r_M . e_y| of template_
