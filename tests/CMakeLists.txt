@@ -161,3 +161,5 @@ add_test(NAME python:rpy_fts_shielding COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT
 set_tests_properties(python:rpy_fts_shielding PROPERTIES LABELS python TIMEOUT 300)
 add_test(NAME python:ibm_ownership COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slab_model/test_ibm_ownership.py)
 set_tests_properties(python:ibm_ownership PROPERTIES LABELS python TIMEOUT 120)
+add_test(NAME python:coupling_table COMMAND ${AGGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/coupling_table/test_coupling_table.py)
+set_tests_properties(python:coupling_table PROPERTIES LABELS python TIMEOUT 120)
