@@ -109,21 +109,30 @@ struct EggelsSomers {
   T w1, cf;  // 1 - omega, 1 - omega/2
   explicit EggelsSomers(const Relaxation& r) : w1(static_cast<T>(1.0 - r.omega)), cf(static_cast<T>(1.0 - 0.5 * r.omega)) {}
 
+  // The moments and the update by opposite pairs (i, i + 1 = opp(i)), c_{i+1} = -c_i: the pair's
+  // sum s carries the even moments (rho, Pi), its difference d the odd ones (j); after the update
+  // the pair shares its even part w (drho + 4.5 q) and splits by the odd part 3 w c.m.
   [[gnu::always_inline]] inline void operator()(T* __restrict g, T fx, T fy, T fz) const {
-    T drho = 0, jx = 0, jy = 0, jz = 0, pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
-    #pragma GCC unroll 19
-    for (int i = 0; i < kQ; ++i) {
-      const T gi = g[i];
-      drho += gi;
-      jx += kCx[i] * gi;
-      jy += kCy[i] * gi;
-      jz += kCz[i] * gi;
-      pxx += kCx[i] * kCx[i] * gi;
-      pyy += kCy[i] * kCy[i] * gi;
-      pzz += kCz[i] * kCz[i] * gi;
-      pxy += kCx[i] * kCy[i] * gi;
-      pxz += kCx[i] * kCz[i] * gi;
-      pyz += kCy[i] * kCz[i] * gi;
+    T s[9], d[9];
+    #pragma GCC unroll 9
+    for (int p = 0; p < 9; ++p) {
+      s[p] = g[2 * p + 1] + g[2 * p + 2];
+      d[p] = g[2 * p + 1] - g[2 * p + 2];
+    }
+    T drho = g[0], jx = 0, jy = 0, jz = 0, pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
+    #pragma GCC unroll 9
+    for (int p = 0; p < 9; ++p) {
+      const int i = 2 * p + 1;
+      drho += s[p];
+      jx += kCx[i] * d[p];
+      jy += kCy[i] * d[p];
+      jz += kCz[i] * d[p];
+      pxx += kCx[i] * kCx[i] * s[p];
+      pyy += kCy[i] * kCy[i] * s[p];
+      pzz += kCz[i] * kCz[i] * s[p];
+      pxy += kCx[i] * kCy[i] * s[p];
+      pxz += kCx[i] * kCz[i] * s[p];
+      pyz += kCy[i] * kCz[i] * s[p];
     }
     const T rho = T(1) + drho, ir = T(1) / rho;
     const T ux = (jx + T(0.5) * fx) * ir, uy = (jy + T(0.5) * fy) * ir, uz = (jz + T(0.5) * fz) * ir;
@@ -139,11 +148,15 @@ struct EggelsSomers {
     const T Pyz = ryz + w1 * (pyz - ryz) + cf * (uy * fz + uz * fy);
     const T tr3 = third * (Pxx + Pyy + Pzz);
     const T mx = rho * ux + T(0.5) * fx, my = rho * uy + T(0.5) * fy, mz = rho * uz + T(0.5) * fz;
-    #pragma GCC unroll 19
-    for (int i = 0; i < kQ; ++i) {
-      const T cx = kCx[i], cy = kCy[i], cz = kCz[i];
+    g[0] = static_cast<T>(kW[0]) * (drho - T(4.5) * tr3);
+    #pragma GCC unroll 9
+    for (int p = 0; p < 9; ++p) {
+      const int i = 2 * p + 1;
+      const T cx = kCx[i], cy = kCy[i], cz = kCz[i], w = static_cast<T>(kW[i]);
       const T q = cx * cx * Pxx + cy * cy * Pyy + cz * cz * Pzz + T(2) * (cx * cy * Pxy + cx * cz * Pxz + cy * cz * Pyz) - tr3;
-      g[i] = static_cast<T>(kW[i]) * (drho + T(3) * (cx * mx + cy * my + cz * mz) + T(4.5) * q);
+      const T even = w * (drho + T(4.5) * q), odd = (T(3) * w) * (cx * mx + cy * my + cz * mz);
+      g[i] = even + odd;
+      g[i + 1] = even - odd;
     }
   }
 };
