@@ -135,7 +135,9 @@ def page(d):
         od = os.path.normpath(os.path.join(d, other["dir"]))
         _, orows, _, _ = load_study(od)
         ostats = row_stats(orows, {})
-        by = {r["case"]: r for r in orows}
+        # the same case in both grids: its aggregate and force triple (case ids follow each sweep's axes)
+        same = lambda r: (int(r["aggregate"]), float(r["ffp_max_N"]), float(r["fn_ratio"]), float(r["ft_ratio"]))
+        by = {same(r): r for r in orows}
         a, b = other["name"], meta["name"]
         md += [f"## Against {a} ([{other['dir']}]({other['dir']}/README.md))", "",
                f"| F*n | F*t | {a}: broke | {b}: broke | {a}: survivors' ⟨Df⟩ | {b}: survivors' ⟨Df⟩ | outcome differs |",
@@ -144,8 +146,8 @@ def page(d):
             o = ostats.get(k)
             if o is None:
                 continue
-            diff = sum(1 for r in rows if ratio_key(r) == k and r["case"] in by and
-                       (by[r["case"]]["outcome"] == "broke") != (r["outcome"] == "broke"))
+            diff = sum(1 for r in rows if ratio_key(r) == k and same(r) in by and
+                       (by[same(r)]["outcome"] == "broke") != (r["outcome"] == "broke"))
             mean = lambda v: f"{statistics.mean(v):.3f}" if v else "–"
             md.append(f"| {g(k[0])} | {g(k[1])} | {o['broke']} of {o['n']} | {s['broke']} of {s['n']} | "
                       f"{mean(o['last'])} | {mean(s['last'])} | {diff} |")
