@@ -176,7 +176,7 @@ void LbmFlow::setup(const Scene& scene, const ParticleState& /*s*/) {
                  "short of its steady state (Couette start-up 2.8 %, Poiseuille 4.1 %; the IBM drag and torque "
                  "cases within 0.1 % of double; docs/lbm.md, \"Precision\"); use 'single' where that matters");
   }
-  // solver (the slabs after the units: a row's work may depend on them)
+  // solver (the slabs after the units: the work of a slab may depend on them)
   const Slab slab = make_slab(*scene.comm, grid);
   SolverSpec spec;
   spec.grid = grid;
@@ -232,8 +232,7 @@ Slab LbmFlow::make_slab(const Communicator& comm, const Grid& grid) {
     if (grid.ny < k)
       throw ConfigError("flow", fmt::format("lbm: {} lattice rows along y cannot be split over {} MPI ranks (each rank "
                                             "holds at least one row); use fewer ranks or a larger flow.ny", grid.ny, k));
-    n = equal_slabs(grid.ny, k);
-    if (slab_work_) n = balanced_slabs(grid.ny, k, slab_work_(units_, grid));
+    n = slab_work_ ? balanced_slabs(grid.ny, k, slab_work_(units_, grid)) : equal_slabs(grid.ny, k);
   } else {
     const std::string at = p_.item("slab_rows")->mark.str();
     if (static_cast<int>(rows.size()) != k)
