@@ -78,8 +78,9 @@ void LbmIbmFlow::declare(ParamDecl& d) {
                                          "lattice step while passing their steady part in full (docs/ibm.md)")
       .positive().max(1.0);
   d.real("slab_marker_cost", 30.0, "1", "under mpirun without flow.slab_rows: the slabs are sized so that every rank "
-                                        "gets about the same lattice nodes plus this many node updates per marker "
-                                        "whose stencil reaches its rows, at the start (summary.json "
+                                        "gets about the same lattice nodes plus this many node updates per marker it "
+                                        "works on (a stencil row in its slab, or its particle's centre there), at the "
+                                        "start (summary.json "
                                         "ibm.marker_cost_nodes_measured gives a run's own value; docs/ibm.md, \"Slabs "
                                         "sized by the markers\"); 0: equal rows")
       .non_negative();
