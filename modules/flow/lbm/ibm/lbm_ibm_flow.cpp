@@ -246,7 +246,7 @@ SlabCost LbmIbmFlow::slab_cost(const ParticleState& s, const UnitMap& units, con
   const std::vector<MarkerShell> shells = shells_at(r_lat, retraction_at(units.tau));
   auto parts = std::make_shared<std::vector<Particle>>();
   for (std::size_t p = 0; p < s.size(); ++p) {
-    const double yc = s.x[p].y() / units.dx + 0.5 * ny - 0.5;
+    const double yc = lattice_position(s.x[p], units.dx, g).y();
     Particle q{wrap(static_cast<int>(std::lround(yc)), ny), std::vector<int>(static_cast<std::size_t>(ny) + 3, 0), {}, 0};
     for (const auto& shell : shells)
       for (const auto& offset : shell.offsets) {
@@ -310,10 +310,8 @@ void LbmIbmFlow::place_markers(const ParticleState& s) {
   const bool split = domain_.split;
   const int me = lbm_->solver().comm().rank();
   const std::size_t np = s.size(), nt = template_.size();
-  // lattice coordinates of the particle centres (node k at k, the domain centred on the origin)
   std::vector<Eigen::Vector3d> centre(np);
-  for (std::size_t p = 0; p < np; ++p)
-    centre[p] = s.x[p] / dx + Eigen::Vector3d(0.5 * g.nx - 0.5, 0.5 * g.ny - 0.5, 0.5 * g.nz - 0.5);
+  for (std::size_t p = 0; p < np; ++p) centre[p] = lattice_position(s.x[p], dx, g);
   auto mine = [&](int y) { return row_rank_[wrap(y, g.ny)] == me; };
   owner_.assign(np, 0);
   std::vector<int> candidates;

@@ -34,6 +34,11 @@ inline MarkerStencil stencil_at(const Eigen::Vector3d& pos) {
   return {roma_stencil(pos.x()), roma_stencil(pos.y()), roma_stencil(pos.z())};
 }
 
+/// Lattice coordinates of a physical position (node k at k, the domain centred on the origin).
+inline Eigen::Vector3d lattice_position(const Eigen::Vector3d& x, double dx, const Grid& g) {
+  return x / dx + Eigen::Vector3d(0.5 * g.nx - 0.5, 0.5 * g.ny - 0.5, 0.5 * g.nz - 0.5);
+}
+
 /// The lattice the stencils lie on: the whole grid, and the rows of it this rank holds.
 struct StencilDomain {
   Grid grid;                 ///< the whole lattice
